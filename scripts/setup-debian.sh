@@ -1,0 +1,33 @@
+#!/bin/sh
+# Install, from Debian 12 packages, what avashear needs to build, test and plot.
+# Idempotent: packages already present are left alone, and apt is only called
+# when something is missing.  Run as root, or with sudo available.
+set -eu
+
+# build: compiler, CMake, pkg-config; engine: GSL; binding and host: Lua 5.4
+# and readline; plots at run time: gnuplot (no X11); tests: the stock lua5.4.
+PACKAGES="build-essential cmake pkg-config libgsl-dev liblua5.4-dev lua5.4 \
+libreadline-dev gnuplot-nox"
+
+missing=""
+for p in $PACKAGES; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed'; then
+        missing="$missing $p"
+    fi
+done
+
+if [ -z "$missing" ]; then
+    echo "setup: all packages present"
+    exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null 2>&1 || { echo "setup: need root or sudo to install:$missing" >&2; exit 1; }
+    SUDO=sudo
+fi
+echo "setup: installing$missing"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+# shellcheck disable=SC2086
+$SUDO apt-get install -y -qq --no-install-recommends $missing
