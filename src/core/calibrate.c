@@ -107,6 +107,19 @@ int ava_calibrate_angle(const ava_problem *pb, double mean_velocity,
         return ava_error_set(err, AVA_ENOCONV,
                              "calibrate_angle: Brent iteration stopped (%s) after %d steps near %g deg",
                              gst != GSL_SUCCESS ? gsl_strerror(gst) : "too many steps", it, x);
+    /* Brent also converges onto a jump of U_m(angle), e.g. where the local
+     * balance switches from jammed to a finite R at the yield angle. */
+    if ((st = mean_at(&c, x, &mlo))) return st;   /* leaves the profile in work */
+    double slope_step = 1e-6 * fmax(fabs(mean_velocity), 1e-3);
+    if (fabs(mlo - mean_velocity) > slope_step) {
+        double below = 0, above = 0;
+        mean_at(&c, fmax(lo, x - 1e3 * angle_tolerance), &below);
+        mean_at(&c, fmin(hi, x + 1e3 * angle_tolerance), &above);
+        mean_at(&c, x, &mlo);
+        return ava_error_set(err, AVA_ENOROOT,
+                             "calibrate_angle: no slope angle gives mean_velocity = %g m/s: U_m jumps "
+                             "from %g m/s to %g m/s at %.10g deg", mean_velocity, below, above, x);
+    }
     *angle = x;
-    return mean_at(&c, x, &mlo);   /* leave the final profile in work */
+    return AVA_OK;
 }

@@ -211,7 +211,7 @@ static int diffusive_solve(const ava_problem *pb, int branch, ava_profile *out, 
              * one-sided second-order difference. */
             out->rke_top_outflow =
                 p->top.kind == AVA_BC_FLUX
-                    ? -p->top.value
+                    ? 0.0 - p->top.value
                     : -p->diffusivity * (3 * G.R[m] - 4 * G.R[m - 1] + G.R[m - 2]) / (2 * G.dz);
             out->branch = 0;
         }
