@@ -11,6 +11,7 @@
 #include "avashear/rheology.h"
 #include "avashear/rke.h"
 #include "avashear/profile.h"
+#include "avashear/fit.h"
 
 /* Version of the linked library, e.g. "0.1.0". */
 const char *ava_version(void);

@@ -28,7 +28,10 @@ typedef struct ava_problem {
     ava_rheology rheology;
     ava_rke rke;               /* type NULL means no R */
     double slip;               /* u0 [m/s], finite; default 0 */
-    size_t points;             /* output points, uniform in z, >= 2 */
+    size_t points;             /* output points, >= 2 */
+    const double *heights;     /* optional output heights [m]: `points` values,
+                                  strictly increasing from 0 to h; NULL means
+                                  uniform, z_i = h i/(points-1) */
     int policy;                /* ava_policy; default CLIP */
     double tolerance;          /* relative quadrature tolerance; default 1e-10 */
     volatile const int *interrupt; /* optional: non-zero stops with AVA_EINTR */
@@ -38,7 +41,7 @@ typedef struct ava_problem {
 ava_problem ava_problem_defaults(void);
 int ava_problem_check(const ava_problem *pb, ava_error *err);
 
-/* A computed profile.  Arrays have `points` entries at z_i = h i/(points-1). */
+/* A computed profile.  Arrays have `points` entries at the output heights. */
 typedef struct ava_profile {
     size_t points;             /* number of entries in the arrays */
     size_t capacity;           /* allocated entries */

@@ -11,6 +11,7 @@ add_library(avashear STATIC
   rke_diffusive.c
   profile.c
   calibrate.c
+  fit.c
 )
 target_include_directories(avashear PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

@@ -61,6 +61,18 @@ int ava_problem_check(const ava_problem *pb, ava_error *err)
         pb->policy != AVA_POLICY_ERROR)
         return ava_error_set(err, AVA_EINVAL,
                              "solve: policy = %d is not clip (0), allow (1) or error (2)", pb->policy);
+    if (pb->heights) {
+        double h = pb->slope.height;
+        if (pb->heights[0] != 0 || fabs(pb->heights[pb->points - 1] - h) > 1e-12 * h)
+            return ava_error_set(err, AVA_EINVAL,
+                                 "solve: heights run from %g m to %g m but must start at 0 and end at "
+                                 "the flow height %g m", pb->heights[0], pb->heights[pb->points - 1], h);
+        for (size_t i = 1; i < pb->points; i++)
+            if (!(pb->heights[i] > pb->heights[i - 1]))
+                return ava_error_set(err, AVA_EINVAL,
+                                     "solve: heights must increase strictly: heights[%zu] = %g m follows "
+                                     "heights[%zu] = %g m", i + 1, pb->heights[i], i, pb->heights[i - 1]);
+    }
     if (!(pb->tolerance >= 1e-15 && pb->tolerance <= 0.1))
         return ava_error_set(err, AVA_EINVAL, "solve: tolerance = %g is outside [1e-15, 0.1]",
                              pb->tolerance);
@@ -351,7 +363,7 @@ int ava__integrate(const ava__flow *f, ava__eval_fn eval, void *ctx,
      * the scales against which panel errors are judged. */
     for (size_t i = 0; i < n; i++) {
         ava__node nd;
-        double z = i + 1 == n ? h : dz * (double)i;
+        double z = i + 1 == n ? h : pb->heights ? pb->heights[i] : dz * (double)i;
         if ((st = evaluate(&I, z, &nd))) return st;
         store(out, i, &nd);
         node_scale(&I, &nd);
@@ -479,9 +491,11 @@ int ava_profile_at(const ava_profile *p, double z, double *u, ava_error *err)
     double h = p->z[p->points - 1];
     if (!(z >= 0 && z <= h))
         return ava_error_set(err, AVA_EINVAL, "profile at: z = %g m is outside [0, %g] m", z, h);
-    double dz = h / (double)(p->points - 1);
-    size_t i = (size_t)(z / dz);
-    if (i + 1 >= p->points) i = p->points - 2;
+    size_t i = 0, hi = p->points - 1;   /* z[i] <= z <= z[i+1] by bisection */
+    while (hi - i > 1) {
+        size_t mid = i + (hi - i) / 2;
+        if (p->z[mid] <= z) i = mid; else hi = mid;
+    }
     double w = p->z[i + 1] - p->z[i], t = (z - p->z[i]) / w;
     double t2 = t * t, t3 = t2 * t;
     *u = (2 * t3 - 3 * t2 + 1) * p->u[i] + (t3 - 2 * t2 + t) * w * p->shear_rate[i] +
