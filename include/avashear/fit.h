@@ -74,8 +74,10 @@ typedef struct ava_fit_result {
     size_t evaluations;         /* profile solves */
     double rcond;               /* reciprocal condition number of the Jacobian */
     int converged;              /* non-zero when the driver met a tolerance */
-    int identifiable;           /* zero when the warning below is set */
-    char warning[AVA_FIT_WARNING_SIZE];   /* names the parameters, or "" */
+    int identifiable;           /* zero when the Jacobian is rank-deficient */
+    char warning[AVA_FIT_WARNING_SIZE];   /* rank deficiency or a correlation
+                                             above 0.99, naming the
+                                             parameters; "" when neither */
     char message[AVA_FIT_WARNING_SIZE];   /* how the iteration ended */
 } ava_fit_result;
 

@@ -66,11 +66,8 @@ static int custom_shear_rate(const void *vp, double S, double N, double R,
     out->shear_rate = 0;
     out->mprime = 0;
     if ((st = residual(&k, 0, &flo))) return st;
-    if (flo >= 0) {
-        out->state = flo > 0 ? AVA_STATE_RIGID : AVA_STATE_SHEARED;
-        return AVA_OK;
-    }
-    out->state = AVA_STATE_SHEARED;
+    out->state = AVA_STATE_RIGID;
+    if (flo >= 0) return AVA_OK;     /* carries S at rest */
     if ((st = residual(&k, hi, &fhi))) return st;
     for (int i = 0; fhi < 0; i++) {
         if (i == 1000)
@@ -85,6 +82,7 @@ static int custom_shear_rate(const void *vp, double S, double N, double R,
         return ava_error_set(err, st, WHO ": inversion did not converge at S = %g Pa", S);
     if (st) return st;
     out->shear_rate = g;
+    if (g > 0) out->state = AVA_STATE_SHEARED;
     return AVA_OK;
 }
 

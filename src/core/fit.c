@@ -277,7 +277,6 @@ static void identifiability(model *M, const gsl_matrix *J, ava_fit_result *res)
                          "poorly identifiable: %s and %s are correlated (%.4f); their errors are "
                          "not independent", PARAMS[res->free[i]].name, PARAMS[res->free[j]].name,
                          res->correlation[i][j]);
-                res->identifiable = 0;
                 goto done;
             }
 done:

@@ -50,16 +50,17 @@ static int mu_i_shear_rate(const void *vp, double S, double N, double R,
     (void)R; (void)policy;
     out->shear_rate = 0;
     out->mprime = 0;
-    out->state = AVA_STATE_SHEARED;
+    out->state = AVA_STATE_RIGID;
     if (N <= 0) return AVA_OK;          /* free surface: no stress, no shear */
     double mu = S / N;
-    if (mu <= p->mu_s) { out->state = AVA_STATE_RIGID; return AVA_OK; }
+    if (mu <= p->mu_s) return AVA_OK;
     if (mu >= p->mu_2)
         return ava_error_set(err, AVA_ENOSTEADY,
                              WHO ": S/N = %g reaches mu_2 = %g: friction cannot balance "
                              "gravity and the layer accelerates (no steady profile)", mu, p->mu_2);
     double I = p->i0 * (mu - p->mu_s) / (p->mu_2 - mu);
     out->shear_rate = I * sqrt(N / p->particle_density) / p->grain_diameter;
+    out->state = AVA_STATE_SHEARED;
     return AVA_OK;
 }
 

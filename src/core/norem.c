@@ -160,7 +160,7 @@ static int norem_shear_rate(const void *vp, double S, double N, double R,
 
     out->shear_rate = 0;
     out->mprime = 0;
-    out->state = D >= 0 ? AVA_STATE_SHEARED : AVA_STATE_RIGID;
+    out->state = AVA_STATE_RIGID;      /* until a positive shear rate is found */
 
     if (n == 1) {   /* closed form, the paper's law (physics.md 2.2) */
         double g = (D + c) / m;
@@ -168,8 +168,8 @@ static int norem_shear_rate(const void *vp, double S, double N, double R,
         if (D < 0) {
             if (policy == AVA_POLICY_CLIP) return AVA_OK;
             if (policy == AVA_POLICY_ERROR) return refuse(err, S, Y, R);
-            out->state = AVA_STATE_OVERTHIN;
         }
+        out->state = D < 0 ? AVA_STATE_OVERTHIN : AVA_STATE_SHEARED;
         out->shear_rate = g;
         out->mprime = c / g;
         return AVA_OK;
@@ -193,7 +193,6 @@ static int norem_shear_rate(const void *vp, double S, double N, double R,
             if (fmin_ > 0) return AVA_OK;          /* rigid, no thinning root */
             if (policy == AVA_POLICY_CLIP) return AVA_OK;
             if (policy == AVA_POLICY_ERROR) return refuse(err, S, Y, R);
-            out->state = AVA_STATE_OVERTHIN;
         }
         st = inv_root_above(&k, xs, &x);
         if (st) return ava_error_set(err, st, WHO ": shear rate not found at S = %g Pa, R = %g J/m^3", S, R);
@@ -204,7 +203,6 @@ static int norem_shear_rate(const void *vp, double S, double N, double R,
         if (D < 0) {
             if (policy == AVA_POLICY_CLIP) return AVA_OK;
             if (policy == AVA_POLICY_ERROR) return refuse(err, S, Y, R);
-            out->state = AVA_STATE_OVERTHIN;
         }
         double lo = 1, flo;
         inv_residual(&k, lo, &flo);
@@ -217,6 +215,7 @@ static int norem_shear_rate(const void *vp, double S, double N, double R,
         if (st) return ava_error_set(err, st, WHO ": shear rate not found at S = %g Pa, R = %g J/m^3", S, R);
     }
     out->shear_rate = x;
+    if (x > 0) out->state = D < 0 ? AVA_STATE_OVERTHIN : AVA_STATE_SHEARED;
     out->mprime = (x > 0 && c > 0) ? c * pow(x, 0.5 * (n - 1)) / pow(x, n) : 0;
     return AVA_OK;
 }

@@ -55,6 +55,11 @@ int ava_problem_check(const ava_problem *pb, ava_error *err)
         (st = ava_rke_check(&pb->rke, err)) ||
         (st = ava__check_finite("solve", "slip", pb->slip, "m/s", err)))
         return st;
+    if (pb->rke.type && pb->rke.type->prepare) {
+        /* the checks that need the flow height, e.g. a table covering [0, h] */
+        double cache[AVA_RKE_CACHE];
+        if ((st = pb->rke.type->prepare(pb->rke.params, pb->slope.height, cache, err))) return st;
+    }
     if (pb->points < 2)
         return ava_error_set(err, AVA_EINVAL, "solve: points = %zu is outside [2, inf)", pb->points);
     if (pb->policy != AVA_POLICY_CLIP && pb->policy != AVA_POLICY_ALLOW &&
@@ -132,6 +137,15 @@ static const double LOB_A[5][5] = {
 #define STACK_SIZE 160
 #define MAX_EVALUATIONS 20000000u
 
+/* Work bounds that keep rounding noise from turning bisection into an
+ * exponential cascade (at the threshold of motion, D = S - Y is a
+ * difference of nearly equal numbers and gdot is noise, its state even
+ * flipping between rigid and sheared).  Past them panels are accepted as
+ * they are and counted in `unresolved`. */
+#define STALLS_PER_POINT 4        /* bisections that did not halve the error */
+#define TRANSITIONS_PER_POINT 4   /* located changes of state */
+#define PANELS_PER_POINT 500
+
 /* ---- evaluators -------------------------------------------------------- */
 
 void ava__flow_init(ava__flow *f, const ava_problem *pb)
@@ -186,11 +200,13 @@ typedef struct integ {
     double u, int_u, int_u2, int_R, int_Sg, phi_v, phi_n, phi_r;
     double rigid_from, over_thick, over_from, over_to;
     size_t evals, panels, unresolved;
+    size_t stalls, transitions, max_stalls, max_transitions, max_panels;
 } integ;
 
 typedef struct panel {
     ava__node a, b;
     int depth;
+    double parent_error;   /* |Lobatto - Simpson| of the panel it came from */
 } panel;
 
 static int evaluate(integ *I, double z, ava__node *nd)
@@ -255,6 +271,19 @@ static void accept(integ *I, const ava__node nd[5])
 /* Integrates from node a to node b, which must follow the last accepted
  * panel.  Depth-first with the left half first, so panels arrive in order
  * of z and I->u is always the velocity at the current panel's start. */
+static void push(panel *stack, int *top, const ava__node *a, const ava__node *b, int depth,
+                 double parent_error)
+{
+    stack[*top].a = *a;
+    stack[*top].b = *b;
+    stack[*top].depth = depth;
+    stack[*top].parent_error = parent_error;
+    (*top)++;
+}
+
+/* Integrates from node a to node b, which must follow the last accepted
+ * panel.  Depth-first with the left half first, so panels arrive in order
+ * of z and I->u is always the velocity at the current panel's start. */
 static int interval(integ *I, const ava__node *a, const ava__node *b)
 {
     panel stack[STACK_SIZE];
@@ -262,9 +291,7 @@ static int interval(integ *I, const ava__node *a, const ava__node *b)
     double h = I->f->h;
     volatile const int *stop = I->f->pb->interrupt;
 
-    stack[top].a = *a;
-    stack[top].b = *b;
-    stack[top++].depth = 0;
+    push(stack, &top, a, b, 0, INFINITY);
     while (top > 0) {
         panel P = stack[--top];
         double w = P.b.z - P.a.z, mid = 0.5 * (P.a.z + P.b.z), hw = 0.5 * w;
@@ -281,18 +308,22 @@ static int interval(integ *I, const ava__node *a, const ava__node *b)
             return st;
         for (int j = 1; j < 4; j++) node_scale(I, &nd[j]);
 
-        int room = top + 2 <= STACK_SIZE && P.depth < MAX_DEPTH;
-        for (k = 0; k < 4; k++)
+        int room = top + 2 <= STACK_SIZE && P.depth < MAX_DEPTH && I->panels < I->max_panels;
+        /* The free surface is a single point: its gdot = 0 (rigid) does
+         * not make a plug, so its state is left out of the comparison. */
+        int last = nd[4].z >= h ? 3 : 4;
+        for (k = 0; k < last; k++)
             if (nd[k].loc.state != nd[k + 1].loc.state) break;
-        if (k < 4 && room) {
+        if (k < last && room && I->transitions < I->max_transitions) {
             /* A change of state between nodes k and k+1: locate it. */
             ava__node lo = nd[k], hi = nd[k + 1], m;
             for (int it = 0; it < 80 && hi.z - lo.z > 4 * DBL_EPSILON * h; it++) {
                 if ((st = evaluate(I, 0.5 * (lo.z + hi.z), &m))) return st;
                 if (m.loc.state == lo.loc.state) lo = m; else hi = m;
             }
-            stack[top].a = hi; stack[top].b = P.b; stack[top++].depth = P.depth + 1;
-            stack[top].a = P.a; stack[top].b = lo; stack[top++].depth = P.depth + 1;
+            I->transitions++;
+            push(stack, &top, &hi, &P.b, P.depth + 1, INFINITY);
+            push(stack, &top, &P.a, &lo, P.depth + 1, INFINITY);
             continue;
         }
 
@@ -308,13 +339,20 @@ static int interval(integ *I, const ava__node *a, const ava__node *b)
         /* Budget grows like sqrt(width): a square-root singularity (Bagnold
          * at the free surface) still converges in about 35 halvings. */
         double allow = I->tol * sqrt(w / h);
-        int fine = fabs(g5 - g3) <= allow * I->scale_g && fabs(r5 - r3) <= allow * I->scale_R;
-        if (!fine && room && w > 1e-13 * h) {
-            stack[top].a = nd[2]; stack[top].b = P.b; stack[top++].depth = P.depth + 1;
-            stack[top].a = P.a; stack[top].b = nd[2]; stack[top++].depth = P.depth + 1;
+        double error = fmax(fabs(g5 - g3) / I->scale_g, fabs(r5 - r3) / I->scale_R);
+        int fine = !(error > allow);      /* also true for 0/0: nothing flows */
+        /* A smooth integrand loses a factor 32 per halving, a singular or
+         * discontinuous one at least 2; noise loses about 2 in *both*
+         * halves, everywhere.  Stalls are counted and, past a budget, no
+         * longer split. */
+        int stalled = error > 0.6 * P.parent_error;
+        if (!fine && stalled) I->stalls++;
+        if (!fine && room && w > 1e-13 * h && !(stalled && I->stalls > I->max_stalls)) {
+            push(stack, &top, &nd[2], &P.b, P.depth + 1, error);
+            push(stack, &top, &P.a, &nd[2], P.depth + 1, error);
             continue;
         }
-        if (!fine || k < 4) I->unresolved++;
+        if (!fine || k < last) I->unresolved++;
         accept(I, nd);
     }
     return AVA_OK;
@@ -357,6 +395,9 @@ int ava__integrate(const ava__flow *f, ava__eval_fn eval, void *ctx,
     I.tol = pb->tolerance;
     I.u = pb->slip;
     I.rigid_from = I.over_from = I.over_to = NAN;
+    I.max_stalls = 64 + STALLS_PER_POINT * (n + nbreaks);
+    I.max_transitions = 64 + TRANSITIONS_PER_POINT * (n + nbreaks);
+    I.max_panels = 4096 + PANELS_PER_POINT * (n + nbreaks);
     out->points = 0;
 
     /* Output heights first: their values are stored as they are and set

@@ -93,7 +93,7 @@ static int balance_branches(const ava_problem *pb, int *count, ava_error *err)
     int most = 0, st;
     ava__flow_init(&f, pb);
     *count = 1;
-    if (pb->policy != AVA_POLICY_ALLOW) return AVA_OK;
+    if (pb->policy == AVA_POLICY_CLIP) return AVA_OK;
     size_t n = pb->points > SCAN_POINTS ? pb->points : SCAN_POINTS;
     for (size_t i = 0; i < n; i++) {
         ava__node nd;
@@ -101,6 +101,11 @@ static int balance_branches(const ava_problem *pb, int *count, ava_error *err)
         ava__stresses(&f, f.h * (double)i / (double)(n - 1), &nd);
         if ((st = find_roots(&f, p, &nd, &ra, err))) return st;
         if (isnan(ra.sheared) && ra.nthin > most) most = ra.nthin;
+        if (most > 0 && pb->policy == AVA_POLICY_ERROR)
+            return ava_error_set(err, AVA_EMPRIME,
+                                 "at z = %.6g m: " WHO ": below the yield stress the balance has roots "
+                                 "with m' > m; policy 'clip' takes the jammed state R = 0, 'allow' "
+                                 "reports every branch", nd.z);
     }
     *count = 1 + most;
     return AVA_OK;
