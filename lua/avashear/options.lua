@@ -1,0 +1,284 @@
+-- avashear.options: the option lists of the public functions (names, types, units, defaults, ranges).
+--
+-- One table keyed by public name ("slope", "bingham", "rke.exponential",
+-- "solve", ..., and "Profile", "Profile:at", ... for objects and methods).
+-- Each value is { summary =, example =, options = { option, ... } } where an
+-- option is
+--   { name =, type =, unit =, default =, range =, doc =, required =, excludes = }
+-- type: "number", "count" (integer >= 0), "string" (then `values` lists the
+-- allowed words), "function", "list" (of numbers), "bc" (boundary
+-- condition), or "slope" / "rheology" / "rke" for avashear objects.
+-- unit is SI ("-" for dimensionless, "" for non-numbers).  default is the
+-- value used when the option is absent; the engine's defaults are filled in
+-- at the bottom from the engine itself, so help never disagrees with it.
+-- range is documentation: the engine checks values.  excludes names the
+-- options that this one replaces (production_decay versus alpha and beta).
+-- The binding rejects names not listed here, so this file is also the
+-- single list of what each function accepts.  Objects have `fields`.
+
+local core = require "avashear.core"
+
+local function opt(name, type, unit, range, doc, extra)
+  local o = { name = name, type = type, unit = unit, range = range, doc = doc }
+  for k, v in pairs(extra or {}) do o[k] = v end
+  return o
+end
+
+local REQUIRED = { required = true }
+
+-- The Norem family: every preset takes all of them (a preset only changes
+-- the defaults), so each gets its own copy for its own defaults.
+local function norem_options()
+  return {
+    opt("cohesion", "number", "Pa", ">= 0", "a: yield stress independent of pressure"),
+    opt("friction", "number", "-", ">= 0", "b: Coulomb friction coefficient"),
+    opt("friction_exponent", "number", "-", "> 0", "k: exponent of N in b N^k"),
+    opt("viscosity", "number", "Pa s^n", "> 0", "m: viscosity (consistency)"),
+    opt("exponent", "number", "-", "> 0", "n: shear-rate exponent (1 Newtonian-like, 2 Bagnold)"),
+    opt("production_decay", "number", "1/s", ">= 0",
+        "q = beta/(1 - alpha): R shear thinning tau_R = 2 sqrt(m q R) gdot^((n-1)/2); or give alpha and beta",
+        { excludes = { "alpha", "beta" } }),
+    opt("alpha", "number", "-", "[0, 1)", "fraction of the shear work that produces R",
+        { excludes = { "production_decay" } }),
+    opt("beta", "number", "1/s", ">= 0", "collisional decay rate of R",
+        { excludes = { "production_decay" } }),
+  }
+end
+
+local function norem(summary, example)
+  return { summary = summary, example = example, options = norem_options() }
+end
+
+local function problem_options(extra)
+  local list = {
+    opt("slope", "slope", "", "", "the slope and flow height, made by ava.slope", REQUIRED),
+    opt("rheology", "rheology", "", "", "the constitutive law, made by ava.rheology or a preset", REQUIRED),
+    opt("rke", "rke", "", "", "the R(z) assumption, made by ava.rke.*; absent: R = 0",
+        { default = "ava.rke.none()" }),
+    opt("slip", "number", "m/s", "finite", "u0: basal slip velocity u(0)"),
+    opt("points", "count", "-", ">= 2", "number of output heights, uniform in z"),
+    opt("policy", "string", "", "clip, allow, error",
+        "where R would need m' > m: clip (rigid there), allow (flow, report where), error (refuse)",
+        { values = { "clip", "allow", "error" } }),
+    opt("tolerance", "number", "-", "> 0", "relative tolerance of the quadrature of u(z)"),
+  }
+  for _, o in ipairs(extra or {}) do list[#list + 1] = o end
+  return list
+end
+
+local bc_doc = "{flux = W/m^2} (flux of R into the layer; 0: insulated) or {value = J/m^3}"
+
+local M = {
+  slope = {
+    summary = "A uniform slope with a flow of height h: S(z) = rho g sin(phi) (h - z), N(z) = rho g cos(phi) (h - z).",
+    example = "ava.slope{ angle =, height =, density =, gravity = }",
+    options = {
+      opt("angle", "number", "deg", "(0, 90)", "phi: slope angle", REQUIRED),
+      opt("height", "number", "m", "> 0", "h: flow height, bed-normal", REQUIRED),
+      opt("density", "number", "kg/m^3", "> 0", "rho: bulk density of the flowing snow"),
+      opt("gravity", "number", "m/s^2", "> 0", "g: gravitational acceleration"),
+    },
+  },
+
+  rheology = norem("Norem-type law with R shear thinning: S = a + b N^k + m gdot^n - tau_R, tau_R = 2 sqrt(m q R) gdot^((n-1)/2).",
+                   "ava.rheology{ cohesion =, friction =, friction_exponent =, viscosity =, exponent =, production_decay = (or alpha =, beta =) }"),
+  newtonian = norem("Newtonian fluid: S = m gdot (a = b = q = 0, n = 1).",
+                    "ava.newtonian{ viscosity = }"),
+  bingham = norem("Bingham plastic: S = a + m gdot, rigid where S < a (b = q = 0, n = 1).",
+                  "ava.bingham{ cohesion =, viscosity = }"),
+  coulomb_viscous = norem("Coulomb-viscous: S = b N + m gdot, no flow if tan(phi) <= b (a = q = 0, n = 1).",
+                          "ava.coulomb_viscous{ friction =, viscosity = }"),
+  bagnold = norem("Bagnold (granular collisions): S = b N + m gdot^2 (n = 2).",
+                  "ava.bagnold{ viscosity =, friction = }"),
+  buser_bartelt = norem("The paper's law: S = b N + (m - m') gdot, m' from R (n = 1).",
+                        "ava.buser_bartelt{ friction =, viscosity =, production_decay = }"),
+
+  mu_i = {
+    summary = "mu(I) dense granular rheology: S = mu(I) N, mu(I) = mu_s + (mu_2 - mu_s)/(I0/I + 1), I = gdot d / sqrt(N/rho_p).",
+    example = "ava.mu_i{ mu_s =, mu_2 =, i0 =, grain_diameter =, particle_density = }",
+    options = {
+      opt("mu_s", "number", "-", ">= 0", "static friction coefficient"),
+      opt("mu_2", "number", "-", "> mu_s", "limiting friction coefficient"),
+      opt("i0", "number", "-", "> 0", "I0: inertial number scale"),
+      opt("grain_diameter", "number", "m", "> 0", "d: grain diameter"),
+      opt("particle_density", "number", "kg/m^3", "> 0", "rho_p: density of the grains"),
+    },
+  },
+
+  custom_rheology = {
+    summary = "A law written in Lua: stress(shear_rate [1/s], normal_stress [Pa], rke [J/m^3]) returns S [Pa], non-decreasing in the shear rate.",
+    example = "ava.custom_rheology(function(shear_rate, normal_stress, rke) return stress end) or ava.custom_rheology{ stress =, label =, shear_rate_scale = }",
+    options = {
+      opt("stress", "function", "", "", "S(gdot, N, R) [Pa]", REQUIRED),
+      opt("label", "string", "", "", "name shown when the law is printed"),
+      opt("shear_rate_scale", "number", "1/s", "> 0", "first guess of the bracket of the inverse"),
+    },
+  },
+
+  ["rke.none"] = {
+    summary = "No random kinetic energy: R = 0.",
+    example = "ava.rke.none()",
+    options = {},
+  },
+  ["rke.constant"] = {
+    summary = "R = value everywhere.",
+    example = "ava.rke.constant(value) or ava.rke.constant{ value = }",
+    options = {
+      opt("value", "number", "J/m^3", ">= 0", "R", REQUIRED),
+    },
+  },
+  ["rke.exponential"] = {
+    summary = "R = R0 exp(-z/z0) (eq. 49), given R0 or the mean R_m = R0 (z0/h)(1 - exp(-h/z0)) (eq. 51).",
+    example = "ava.rke.exponential{ base = | mean =, depth = }",
+    options = {
+      opt("base", "number", "J/m^3", ">= 0", "R0 = R(0); give base or mean", { excludes = { "mean" } }),
+      opt("mean", "number", "J/m^3", ">= 0", "R_m: mean over the flow height; give base or mean", { excludes = { "base" } }),
+      opt("depth", "number", "m", "> 0", "z0: penetration depth", REQUIRED),
+    },
+  },
+  ["rke.linear"] = {
+    summary = "R varies linearly from base at z = 0 to top at z = h.",
+    example = "ava.rke.linear{ base =, top = }",
+    options = {
+      opt("base", "number", "J/m^3", ">= 0", "R(0)", REQUIRED),
+      opt("top", "number", "J/m^3", ">= 0", "R(h)", REQUIRED),
+    },
+  },
+  ["rke.table"] = {
+    summary = "R piecewise linear through the points (z[i], value[i]); the table must cover [0, h].",
+    example = "ava.rke.table{ z = {...}, value = {...} }",
+    options = {
+      opt("z", "list", "m", "strictly increasing, >= 2 entries", "heights", REQUIRED),
+      opt("value", "list", "J/m^3", ">= 0, as many as z", "R at those heights", REQUIRED),
+    },
+  },
+  ["rke.fn"] = {
+    summary = "R(z) from a Lua function of the height z [m], returning J/m^3.",
+    example = "ava.rke.fn(function(z) return R end) or ava.rke.fn{ fn =, label = }",
+    options = {
+      opt("fn", "function", "", "", "R(z) [J/m^3]", REQUIRED),
+      opt("label", "string", "", "", "name shown when the assumption is printed"),
+    },
+  },
+  ["rke.balance"] = {
+    summary = "Local production-decay balance R = (alpha/beta) S gdot, solved with the rheology; every branch is returned.",
+    example = "ava.rke.balance{ alpha =, beta = }",
+    options = {
+      opt("alpha", "number", "-", "(0, 1)", "fraction of the shear work that produces R", REQUIRED),
+      opt("beta", "number", "1/s", "> 0", "collisional decay rate of R", REQUIRED),
+    },
+  },
+  ["rke.diffusive"] = {
+    summary = "Steady production, decay and diffusion k_R R'' + alpha S gdot - beta R = 0 (eq. 28), finite differences.",
+    example = "ava.rke.diffusive{ alpha =, beta =, diffusivity =, base =, top =, cells = }",
+    options = {
+      opt("alpha", "number", "-", "(0, 1)", "fraction of the shear work that produces R", REQUIRED),
+      opt("beta", "number", "1/s", "> 0", "collisional decay rate of R", REQUIRED),
+      opt("diffusivity", "number", "m^2/s", "> 0", "k_R: diffusivity of R", REQUIRED),
+      opt("base", "bc", "", "", "condition at z = 0: " .. bc_doc),
+      opt("top", "bc", "", "", "condition at z = h: " .. bc_doc),
+      opt("cells", "count", "-", ">= 8", "finite-difference cells"),
+    },
+  },
+
+  solve = {
+    summary = "The steady velocity profile u(z); on a self-consistent R (balance) p.branches lists every solution.",
+    example = "ava.solve{ slope =, rheology =, rke =, slip =, points =, policy =, tolerance = } -> profile, or nil, message",
+    options = problem_options(),
+  },
+  calibrate_angle = {
+    summary = "The slope angle in (0, 90) deg whose profile has the given mean velocity (the slope's own angle is ignored).",
+    example = "ava.calibrate_angle{ slope =, rheology =, rke =, mean_velocity =, ... } -> angle [deg], profile, or nil, message",
+    options = problem_options {
+      opt("mean_velocity", "number", "m/s", "> 0", "U_m to reproduce", REQUIRED),
+      opt("angle_tolerance", "number", "deg", "> 0", "tolerance of the root find", { default = 1e-10 }),
+    },
+  },
+
+  type = {
+    summary = "The kind of an avashear object: \"slope\", \"rheology\", \"rke\", \"profile\", or nil.",
+    example = "ava.type(value)",
+    options = {},
+  },
+
+  ["Profile:at"] = {
+    summary = "Velocity u(z) [m/s] at height z [m] in [0, h], cubic Hermite interpolation with the shear rates.",
+    example = "p:at(z)",
+    options = {},
+  },
+  ["Profile:write_csv"] = {
+    summary = "Writes the arrays as CSV with units in the header (to a temporary file, then renamed into place).",
+    example = "p:write_csv(path) -> true, or nil, message",
+    options = {},
+  },
+  ["Profile:summary"] = {
+    summary = "Every scalar result with its unit, one per line, as a string.",
+    example = "p:summary()",
+    options = {},
+  },
+  ["Object:options"] = {
+    summary = "The options that rebuild a slope, rheology or R assumption: ava[obj.kind](obj:options()), or ava.rke[...] for R.",
+    example = "obj:options()",
+    options = {},
+  },
+  ["Object:with"] = {
+    summary = "A copy of a slope, rheology or R assumption with some options changed.",
+    example = "obj:with{ name = value, ... }",
+    options = {},
+  },
+}
+
+local function field(name, unit, doc) return { name = name, unit = unit, doc = doc } end
+
+M.Profile = {
+  summary = "A solved steady profile: scalars, arrays (1-based, z_i = h (i-1)/(points-1)), p.problem (the solve options that reproduce it), p.branches.",
+  example = "p.mean_velocity, p.u[i], p:at(z), p:write_csv(path), p:summary()",
+  options = {},
+  fields = {
+    field("mean_velocity", "m/s", "U_m = (1/h) int u dz (eq. 50)"),
+    field("surface_velocity", "m/s", "u(h)"),
+    field("mean_rke", "J/m^3", "R_m = (1/h) int R dz (eq. 51)"),
+    field("basal_shear_rate", "1/s", "gdot(0)"),
+    field("plug_thickness", "m", "extent of gdot = 0 below the free surface"),
+    field("dissipation", "W/m^2", "int S gdot dz"),
+    field("dissipation_viscous", "W/m^2", "int Phi_v dz (eq. 33)"),
+    field("dissipation_yield", "W/m^2", "int Phi_n dz (eq. 34)"),
+    field("dissipation_random", "W/m^2", "int Phi_r dz (eq. 35)"),
+    field("gravity_work", "W/m^2", "int rho g sin(phi) u dz"),
+    field("basal_work", "W/m^2", "S(0) u0"),
+    field("surface_factor", "-", "u(h)/U_m"),
+    field("shear_factor", "-", "gdot(0) h/U_m"),
+    field("momentum_factor", "-", "int u^2 dz/(h U_m^2) (Boussinesq)"),
+    field("overthin_thickness", "m", "extent where m' > m (policy allow)"),
+    field("overthin_from", "m", "lowest height with m' > m (NaN if none)"),
+    field("overthin_to", "m", "highest height with m' > m (NaN if none)"),
+    field("rke_top_outflow", "W/m^2", "flux of R out through z = h (diffusive R)"),
+    field("branch", "-", "which solution of a self-consistent R, 1-based as p.branches"),
+    field("evaluations", "-", "local inversions used by the quadrature"),
+    field("panels", "-", "accepted quadrature panels"),
+    field("unresolved", "-", "panels that hit the depth limit (0 when converged)"),
+    field("points", "-", "number of entries in each array"),
+  },
+  arrays = {
+    field("z", "m", "height above the bed"),
+    field("u", "m/s", "velocity"),
+    field("shear_rate", "1/s", "gdot = du/dz"),
+    field("rke", "J/m^3", "random kinetic energy R"),
+    field("stress", "Pa", "shear stress S"),
+    field("normal_stress", "Pa", "normal stress N"),
+    field("mprime", "Pa s^n", "m' (eq. 36)"),
+    field("state", "", "\"rigid\", \"sheared\" or \"overthin\" (m' > m, policy allow)"),
+  },
+}
+
+-- The engine's defaults, where it has them (NaN, unset, stays absent).
+for name, spec in pairs(M) do
+  local d = core.defaults(name)
+  if d then
+    for _, o in ipairs(spec.options) do
+      if d[o.name] ~= nil then o.default = d[o.name] end
+    end
+  end
+end
+
+return M

@@ -1,0 +1,90 @@
+-- tests/lua/spec.lua: a small spec runner: lua5.4 spec.lua FILE... (exit 1 on any failure).
+--
+-- A spec file calls describe(name, fn) and it(name, fn); inside, the
+-- expectations below raise on failure.  Each `it` runs under xpcall, so
+-- one failure does not hide the others.
+
+local passed, failed, names = 0, 0, {}
+
+function describe(name, fn)
+  names[#names + 1] = name
+  fn()
+  names[#names] = nil
+end
+
+function it(name, fn)
+  local title = table.concat(names, " ") .. " " .. name
+  local ok, err = xpcall(fn, debug.traceback)
+  if ok then
+    passed = passed + 1
+    print("ok     " .. title)
+  else
+    failed = failed + 1
+    print("FAILED " .. title .. "\n" .. tostring(err):gsub("\n", "\n       "))
+  end
+end
+
+local function fail(fmt, ...)
+  error(fmt:format(...), 3)
+end
+
+-- |actual - expected| <= max(atol, rtol |expected|)
+function expect_close(actual, expected, rtol, atol)
+  if type(actual) ~= "number" or type(expected) ~= "number" then
+    fail("expected numbers, got %s and %s", type(actual), type(expected))
+  end
+  local tol = math.max(atol or 0, (rtol or 0) * math.abs(expected))
+  if not (math.abs(actual - expected) <= tol) then
+    fail("%.17g is not within %.3g of %.17g (difference %.3g)", actual, tol,
+         expected, math.abs(actual - expected))
+  end
+end
+
+function expect_equal(actual, expected)
+  if actual ~= expected then
+    fail("expected %s, got %s", tostring(expected), tostring(actual))
+  end
+end
+
+function expect_true(value, what)
+  if not value then fail("expected %s", what or "a true value") end
+end
+
+function expect_match(s, pattern)
+  if type(s) ~= "string" or not s:find(pattern) then
+    fail("%q does not match %q", tostring(s), pattern)
+  end
+end
+
+-- The error message of f(...), with the leading "file:line: " removed.
+function error_of(f, ...)
+  local ok, err = pcall(f, ...)
+  if ok then fail("expected an error, got none") end
+  return (tostring(err):gsub("^[^\n:]+:%d+: ", "", 1))
+end
+
+function expect_error(expected, f, ...)
+  local ok, err = pcall(f, ...)
+  if ok then fail("expected the error %q, got none", expected) end
+  err = tostring(err):gsub("^[^\n:]+:%d+: ", "", 1)
+  if err ~= expected then
+    fail("expected the error\n  %s\ngot\n  %s", expected, err)
+  end
+end
+
+for _, file in ipairs(arg) do
+  local chunk, err = loadfile(file)
+  if not chunk then
+    failed = failed + 1
+    print("FAILED loading " .. err)
+  else
+    local ok, e = xpcall(chunk, debug.traceback)
+    if not ok then
+      failed = failed + 1
+      print("FAILED running " .. file .. "\n" .. e)
+    end
+  end
+end
+
+print(("%d passed, %d failed"):format(passed, failed))
+os.exit(failed == 0 and passed > 0, true)   -- close the state: __gc runs
