@@ -39,12 +39,15 @@ void ava_error_clear(ava_error *err)
 /* The unit goes after the value, as a person would write it; "" for none. */
 static const char *sp(const char *unit) { return unit[0] ? " " : ""; }
 
+/* %g prints NaN as "-nan" or "nan" depending on its sign bit; say NaN. */
+static double shown(double v) { return isnan(v) ? NAN : v; }
+
 int ava__check_finite(const char *who, const char *name, double v,
                       const char *unit, ava_error *err)
 {
     if (isfinite(v)) return AVA_OK;
     return ava_error_set(err, AVA_EINVAL, "%s: %s = %g%s%s is not a finite number",
-                         who, name, v, sp(unit), unit);
+                         who, name, shown(v), sp(unit), unit);
 }
 
 int ava__check_positive(const char *who, const char *name, double v,
@@ -53,7 +56,7 @@ int ava__check_positive(const char *who, const char *name, double v,
     if (isfinite(v) && v > 0) return AVA_OK;
     return ava_error_set(err, AVA_EINVAL,
                          "%s: %s = %g%s%s is outside (0, inf)%s%s", who, name,
-                         v, sp(unit), unit, sp(unit), unit);
+                         shown(v), sp(unit), unit, sp(unit), unit);
 }
 
 int ava__check_nonnegative(const char *who, const char *name, double v,
@@ -62,7 +65,7 @@ int ava__check_nonnegative(const char *who, const char *name, double v,
     if (isfinite(v) && v >= 0) return AVA_OK;
     return ava_error_set(err, AVA_EINVAL,
                          "%s: %s = %g%s%s is outside [0, inf)%s%s", who, name,
-                         v, sp(unit), unit, sp(unit), unit);
+                         shown(v), sp(unit), unit, sp(unit), unit);
 }
 
 int ava__check_range_open(const char *who, const char *name, double v,
@@ -71,7 +74,7 @@ int ava__check_range_open(const char *who, const char *name, double v,
 {
     if (isfinite(v) && v > lo && v < hi) return AVA_OK;
     return ava_error_set(err, AVA_EINVAL, "%s: %s = %g%s%s is outside (%g, %g)%s%s",
-                         who, name, v, sp(unit), unit, lo, hi, sp(unit), unit);
+                         who, name, shown(v), sp(unit), unit, lo, hi, sp(unit), unit);
 }
 
 int ava__check_range_half(const char *who, const char *name, double v,
@@ -80,5 +83,5 @@ int ava__check_range_half(const char *who, const char *name, double v,
 {
     if (isfinite(v) && v >= lo && v < hi) return AVA_OK;
     return ava_error_set(err, AVA_EINVAL, "%s: %s = %g%s%s is outside [%g, %g)%s%s",
-                         who, name, v, sp(unit), unit, lo, hi, sp(unit), unit);
+                         who, name, shown(v), sp(unit), unit, lo, hi, sp(unit), unit);
 }
