@@ -5,9 +5,10 @@
 set -eu
 
 # build: compiler, CMake, pkg-config; engine: GSL; binding and host: Lua 5.4
-# and readline; plots at run time: gnuplot (no X11); tests: the stock lua5.4.
+# and readline; plots at run time: gnuplot (no X11); tests: the stock lua5.4
+# and python3 (standard library only) to drive the host program.
 PACKAGES="build-essential cmake pkg-config libgsl-dev liblua5.4-dev lua5.4 \
-libreadline-dev gnuplot-nox"
+libreadline-dev gnuplot-nox python3"
 
 missing=""
 for p in $PACKAGES; do
