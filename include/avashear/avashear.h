@@ -12,6 +12,7 @@
 #include "avashear/rke.h"
 #include "avashear/profile.h"
 #include "avashear/fit.h"
+#include "avashear/column.h"
 
 /* Version of the linked library, e.g. "0.1.0". */
 const char *ava_version(void);

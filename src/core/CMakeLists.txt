@@ -12,6 +12,7 @@ add_library(avashear STATIC
   profile.c
   calibrate.c
   fit.c
+  column.c
 )
 target_include_directories(avashear PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
