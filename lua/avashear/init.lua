@@ -57,12 +57,14 @@ local function names_of(list)
   return names
 end
 
-local function unknown(key, list)
+-- what: the kind of name ("option" unless told, "parameter" for ava.fit).
+local function unknown(key, list, what)
+  what = what or "option"
   local names = names_of(list)
   if type(key) ~= "string" then
-    if #names == 0 then return "takes no options" end
-    return ("options are given by name (%s), got [%s]"):format(
-      table.concat(names, ", "), tostring(key))
+    if #names == 0 then return ("takes no %ss"):format(what) end
+    return ("%ss are given by name (%s), got [%s]"):format(
+      what, table.concat(names, ", "), tostring(key))
   end
   local best, bestd
   for _, n in ipairs(names) do
@@ -70,11 +72,11 @@ local function unknown(key, list)
     if not bestd or d < bestd then best, bestd = n, d end
   end
   if best and bestd <= math.max(2, #key // 3) then
-    return ("unknown option '%s' (did you mean '%s'?)"):format(key, best)
+    return ("unknown %s '%s' (did you mean '%s'?)"):format(what, key, best)
   elseif #names == 0 then
-    return ("unknown option '%s' (it takes no options)"):format(key)
+    return ("unknown %s '%s' (it takes no %ss)"):format(what, key, what)
   end
-  return ("unknown option '%s' (options: %s)"):format(key, table.concat(names, ", "))
+  return ("unknown %s '%s' (%ss: %s)"):format(what, key, what, table.concat(names, ", "))
 end
 
 local function kind_of(v)
@@ -160,6 +162,52 @@ local function bad_value(o, v, label)
     end
     local b = v.flux ~= nil and bc_options[1] or bc_options[2]
     return bad_value(b, v[b.name], label .. "." .. b.name)
+  elseif t == "names" or t == "by_name" then
+    -- o.values: the allowed names; o.what: what they are ("parameter")
+    local words, allowed = {}, {}
+    for i, w in ipairs(o.values) do words[i], allowed[w] = { name = w }, true end
+    if t == "names" then
+      if type(v) ~= "table" or #v == 0 then
+        return ("%s must be a non-empty list of %s names (%s), got %s"):format(
+          label, o.what or "option", table.concat(o.values, ", "),
+          type(v) == "table" and "an empty list" or kind_of(v))
+      end
+      local n, seen = 0, {}
+      for _ in pairs(v) do n = n + 1 end
+      if n ~= #v then return ("%s must be a list, without holes or named keys"):format(label) end
+      for i, w in ipairs(v) do
+        if type(w) ~= "string" then
+          return ("%s[%d] must be a %s name, got %s"):format(label, i, o.what or "option", kind_of(w))
+        elseif not allowed[w] then
+          return ("%s[%d]: %s"):format(label, i, unknown(w, words, o.what))
+        elseif seen[w] then
+          return ("%s[%d]: '%s' is listed twice"):format(label, i, w)
+        end
+        seen[w] = true
+      end
+      return nil
+    end
+    -- by_name: {name = value}, each value of type o.item in o.units[name]
+    if type(v) ~= "table" then
+      return ("%s must be a table keyed by %s name, got %s"):format(label, o.what or "option", kind_of(v))
+    end
+    local keys = {}
+    for k in pairs(v) do keys[#keys + 1] = k end
+    table.sort(keys, function(a, b) return tostring(a) < tostring(b) end)
+    for _, k in ipairs(keys) do
+      if not allowed[k] then return label .. ": " .. unknown(k, words, o.what) end
+      local item = { type = o.item, unit = o.units and o.units[k] or "" }
+      local msg = bad_value(item, v[k], label .. "." .. k)
+      if msg then return msg end
+    end
+  elseif t == "interval" then
+    if type(v) ~= "table" or type(v[1]) ~= "number" or type(v[2]) ~= "number" or #v ~= 2 then
+      return ("%s must be a pair {lower, upper}%s (-math.huge or math.huge for no bound), got %s"):format(
+        label, unit(o), type(v) == "table" and "a table of other shape" or kind_of(v))
+    end
+    if not (v[1] < v[2]) then
+      return ("%s = {%.14g, %.14g}%s: lower must be below upper"):format(label, v[1], v[2], unit(o))
+    end
   end
   return nil
 end
@@ -334,5 +382,6 @@ ava.csv = require "avashear.csv"
 ava.compare = require "avashear.compare"
 ava.sweep = require "avashear.sweep"
 ava.plot = require "avashear.plot"
+ava.fit = require("avashear.fit").fit
 
 return ava

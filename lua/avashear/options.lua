@@ -7,7 +7,11 @@
 --   { name =, type =, unit =, default =, range =, doc =, required =, excludes = }
 -- type: "number", "count" (integer >= 0), "string" (then `values` lists the
 -- allowed words), "function", "list" (of numbers), "bc" (boundary
--- condition), or "slope" / "rheology" / "rke" for avashear objects.
+-- condition), or "slope" / "rheology" / "rke" for avashear objects;
+-- for ava.fit also "names" (a list of distinct words from `values`, which
+-- are `what`s: "parameter"), "by_name" (a table keyed by words from
+-- `values`, each value of type `item`, "number" or "interval" = {lower,
+-- upper}, in `units`[word]) and "data" (checked by avashear/fit.lua).
 -- unit is SI ("-" for dimensionless, "" for non-numbers).  default is the
 -- value used when the option is absent; the engine's defaults are filled in
 -- at the bottom from the engine itself, so help never disagrees with it.
@@ -63,6 +67,56 @@ local function problem_options(extra)
     opt("tolerance", "number", "-", "> 0", "relative tolerance of the quadrature of u(z)"),
   }
   for _, o in ipairs(extra or {}) do list[#list + 1] = o end
+  return list
+end
+
+-- What ava.fit can free: the engine's names and units (core.fit_parameters),
+-- and here only what each one means.
+local fit_meaning = {
+  friction = "b: Coulomb friction (Norem family)",
+  production_decay = "q = beta/(1 - alpha) (Norem family; given as alpha, beta it is fitted as q)",
+  viscosity = "m: viscosity (Norem family)",
+  cohesion = "a: cohesion (Norem family)",
+  rke_level = "R_m (mean) or R0 (base) of ava.rke.exponential, whichever it was given with",
+  rke_depth = "z0: penetration depth of ava.rke.exponential",
+  slip = "u0: basal slip velocity",
+  angle = "phi: slope angle",
+}
+local fit_names, fit_units = {}, {}
+for i, p in ipairs(core.fit_parameters) do
+  fit_names[i] = p.name
+  fit_units[p.name] = p.unit == "" and "-" or p.unit
+end
+
+local function fit_parameter_text()
+  local parts = {}
+  for i, name in ipairs(fit_names) do
+    parts[i] = ("%s [%s] (%s)"):format(name, fit_units[name], fit_meaning[name] or "")
+  end
+  return table.concat(parts, "; ")
+end
+
+local function fit_options()
+  local list = {}
+  for _, o in ipairs(problem_options()) do
+    if o.name ~= "points" then list[#list + 1] = o end   -- the data heights are the points
+  end
+  local more = {
+    opt("data", "data", "m, m/s", "z in [0, h], sigma > 0",
+        "measured profile: {z = {...}, u = {...}, sigma = {...}} (lists of one length; sigma optional) "
+        .. "or a CSV file path with a header z,u[,sigma] (\"z [m]\" also) and # comments", REQUIRED),
+    opt("free", "names", "", "", "the parameters to fit; the result's matrices follow this order",
+        { required = true, values = fit_names, what = "parameter" }),
+    opt("start", "by_name", "per parameter", "strictly inside bounds",
+        "first guess per free parameter, e.g. {friction = 0.3}; default: its value in rheology, rke, slope, slip",
+        { item = "number", values = fit_names, units = fit_units, what = "parameter" }),
+    opt("bounds", "by_name", "per parameter", "{lower, upper}",
+        "bounds per free parameter, e.g. {friction = {0, 1}} (math.huge: none); a change of variable keeps "
+        .. "the fit strictly inside, the start must lie inside",
+        { item = "interval", values = fit_names, units = fit_units, what = "parameter" }),
+    opt("max_iterations", "count", "-", ">= 1", "Levenberg-Marquardt iterations before giving up"),
+  }
+  for _, o in ipairs(more) do list[#list + 1] = o end
   return list
 end
 
@@ -195,6 +249,14 @@ local M = {
     },
   },
 
+  fit = {
+    summary = "Least-squares fit of some parameters to a measured profile u(z): Levenberg-Marquardt (GSL), the model being the steady solver at the data heights.",
+    example = "ava.fit{ data = { z =, u =, sigma = } or \"profile.csv\", slope =, rheology =, rke =, free = { \"friction\", \"production_decay\" }, start =, bounds = } -> fit (help \"Fit\"), or nil, message, last iterate",
+    options = fit_options(),
+    returns = "a Fit (help \"Fit\"); misuse raises; no convergence returns nil, a message and the last iterate (a Fit with converged = false)",
+    see = "free parameters: " .. fit_parameter_text(),
+  },
+
   type = {
     summary = "The kind of an avashear object: \"slope\", \"rheology\", \"rke\", \"profile\", or nil.",
     example = "ava.type(value)",
@@ -268,6 +330,37 @@ M.Profile = {
     field("normal_stress", "Pa", "normal stress N"),
     field("mprime", "Pa s^n", "m' (eq. 36)"),
     field("state", "", "\"rigid\", \"sheared\" or \"overthin\" (m' > m, policy allow)"),
+  },
+}
+
+M.Fit = {
+  summary = "A least-squares fit from ava.fit: values and standard errors by parameter name, matrices in the order of free, the fitted profile.",
+  example = "f.values.friction, f.errors.friction, f.goodness_of_fit, f.correlation[1][2], f.profile, print(f)",
+  options = {},
+  fields = {
+    field("free", "", "names of the fitted parameters, in the order of the matrices"),
+    field("values", "per parameter", "fitted values by name"),
+    field("errors", "per parameter", "standard errors by name: from sigma when given, else scaled by reduced_chi2"),
+    field("units", "", "unit of each parameter by name (\"\" for none)"),
+    field("goodness_of_fit", "-", "R^2 = 1 - sum (u_i - f_i)^2 / sum (u_i - mean u)^2, the unweighted coefficient of determination, as the paper's Table 1"),
+    field("chi2", "-", "sum of squared residuals, divided by sigma^2 when sigma is given ([m^2/s^2] otherwise)"),
+    field("reduced_chi2", "-", "chi2 / (points - number of free parameters)"),
+    field("covariance", "per parameter", "covariance matrix, 1-based, in the order of free"),
+    field("correlation", "-", "correlation matrix, 1-based, in the order of free"),
+    field("residuals", "m/s", "data minus model at each data point"),
+    field("fitted", "m/s", "the model at the data heights"),
+    field("data", "m, m/s", "the data fitted: z, u, sigma (if given), file (if read from CSV)"),
+    field("profile", "", "the fitted profile, ava.solve(f.problem) (nil if that failed: see f.profile_error)"),
+    field("problem", "", "solve options with the fitted slope, rheology, rke and slip"),
+    field("iterations", "-", "Levenberg-Marquardt iterations"),
+    field("evaluations", "-", "profile solves"),
+    field("converged", "", "true when a tolerance was met"),
+    field("identifiable", "", "false when the Jacobian is rank-deficient (the data cannot tell the parameters apart)"),
+    field("rcond", "-", "reciprocal condition number of the column-scaled Jacobian"),
+    field("warning", "", "rank deficiency or a correlation above 0.99, naming the parameters; nil if neither"),
+    field("message", "", "how the iteration ended"),
+    field("points", "-", "number of data points"),
+    field("weighted", "", "true when sigma was given"),
   },
 }
 

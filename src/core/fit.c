@@ -257,7 +257,7 @@ static void identifiability(model *M, const gsl_matrix *J, ava_fit_result *res)
     double smax = gsl_vector_get(S, 0), smin = gsl_vector_get(S, p - 1);
     res->rcond = smax > 0 ? smin / smax : 0;
 
-    char names[AVA_FIT_WARNING_SIZE] = "";
+    char names[128] = "";
     size_t used = 0;
     if (res->rcond < 1e-6) {
         for (size_t k = 0; k < p; k++)

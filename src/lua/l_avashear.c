@@ -35,6 +35,8 @@ static int l_defaults(lua_State *L)
     }
     if (strcmp(name, "solve") == 0 || strcmp(name, "calibrate_angle") == 0)
         return l_problem_defaults(L);
+    if (strcmp(name, "fit") == 0)
+        return l_fit_defaults(L);
     if (strncmp(name, "rke.", 4) == 0 ? l_rke_defaults(L, name + 4)
                                       : l_rheology_defaults(L, name))
         return 1;
@@ -59,6 +61,7 @@ int luaopen_avashear_core(lua_State *L)
         {"slope", l_slope_new},
         {"solve", l_solve},
         {"calibrate_angle", l_calibrate_angle},
+        {"fit", l_fit},
         {"type", l_type},
         {"defaults", l_defaults},
         {NULL, NULL}
@@ -96,6 +99,9 @@ int luaopen_avashear_core(lua_State *L)
     }
     lua_setfield(L, -3, "metatables");
     lua_setfield(L, -2, "methods");
+
+    l_fit_parameters(L);
+    lua_setfield(L, -2, "fit_parameters");
 
     lua_pushstring(L, ava_version());
     lua_setfield(L, -2, "version");

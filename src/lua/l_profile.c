@@ -12,15 +12,7 @@ static const char *const l_policies[] = {"clip", "allow", "error", NULL};
 /* problems                                                               */
 /* ====================================================================== */
 
-/* A problem read from an option table.  Reading leaves on the stack the
- * guard, the objects, their callback slots and the table of the inputs
- * (p.problem: the options that reproduce the profile with ava.solve). */
-typedef struct l_problem {
-    ava_problem pb;
-    int guard;
-    int inputs;
-    int errslot[2];           /* callbacks' error slots (0: none) */
-} l_problem;
+/* l_problem (l_util.h): a problem read from an option table. */
 
 static void *l_checkfield(lua_State *L, int t, const char *key,
                           const char *tname)
@@ -34,7 +26,7 @@ static void *l_checkfield(lua_State *L, int t, const char *key,
     return p;
 }
 
-static void l_problem_read(lua_State *L, int t, l_problem *lp)
+void l_problem_read(lua_State *L, int t, l_problem *lp)
 {
     const l_slope *s;
     l_rheology *r;
@@ -94,7 +86,7 @@ static void l_problem_read(lua_State *L, int t, l_problem *lp)
 }
 
 /* A failed engine call: the first callback error, if any, is the detail. */
-static int l_problem_fail(lua_State *L, const l_problem *lp,
+int l_problem_fail(lua_State *L, const l_problem *lp,
                           const char *fname, const ava_error *err)
 {
     const char *detail = NULL;

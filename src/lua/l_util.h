@@ -77,6 +77,29 @@ int l_rke_defaults(lua_State *L, const char *kind);
 int l_solve(lua_State *L);
 int l_calibrate_angle(lua_State *L);
 int l_problem_defaults(lua_State *L);
+int l_fit(lua_State *L);
+int l_fit_defaults(lua_State *L);
+void l_fit_parameters(lua_State *L);
+
+/* ---- problems (l_profile.c), shared by solve, calibrate_angle and fit ---
+ * A problem read from an option table (already checked) with the keys
+ * slope, rheology, rke, slip, points, policy, tolerance.  Reading leaves on
+ * the stack the guard, the objects, their callback slots and the table of
+ * the inputs (p.problem: the options that reproduce the profile with
+ * ava.solve); they must stay there while the engine runs. */
+typedef struct l_problem {
+    ava_problem pb;
+    int guard;
+    int inputs;
+    int errslot[2];           /* callbacks' error slots (0: none) */
+} l_problem;
+
+void l_problem_read(lua_State *L, int t, l_problem *lp);
+/* l_failure for an engine call on lp by fname ("ava.solve"), whose engine
+ * context is fname without "ava." ("solve"); a callback's error is the
+ * detail. */
+int l_problem_fail(lua_State *L, const l_problem *lp, const char *fname,
+                   const ava_error *err);
 
 /* ---- shared helpers (l_util.c) ------------------------------------------ */
 

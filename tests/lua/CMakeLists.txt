@@ -15,7 +15,7 @@ function(ava_lua_spec name)
   set_tests_properties(lua_${name} PROPERTIES ENVIRONMENT "${ava_lua_env}")
 endfunction()
 
-foreach(spec module rheology rke solve calibrate errors callback)
+foreach(spec module rheology rke solve calibrate errors callback fit)
   ava_lua_spec(${spec})
 endforeach()
 
