@@ -50,6 +50,9 @@ ava_fit_options ava_fit_options_defaults(void)
     return o;
 }
 
+/* A space before a unit, none when there is no unit. */
+static const char *sp(const char *unit) { return unit[0] ? " " : ""; }
+
 /* ---- the model --------------------------------------------------------- */
 
 typedef struct model {
@@ -177,11 +180,11 @@ static int check_inputs(const ava_problem *pb, const ava_data *d, const ava_fit_
         double lo = isnan(o->lower[p]) ? -INFINITY : o->lower[p];
         double hi = isnan(o->upper[p]) ? INFINITY : o->upper[p];
         if (!(lo < hi))
-            return ava_error_set(err, AVA_EINVAL, WHO ": bounds of %s are [%g, %g] %s: lower must be below upper",
-                                 PARAMS[p].name, lo, hi, PARAMS[p].unit);
+            return ava_error_set(err, AVA_EINVAL, WHO ": bounds of %s are [%g, %g]%s%s: lower must be below upper",
+                                 PARAMS[p].name, lo, hi, sp(PARAMS[p].unit), PARAMS[p].unit);
         if (!isnan(o->start[p]) && !isfinite(o->start[p]))
-            return ava_error_set(err, AVA_EINVAL, WHO ": start %s = %g %s is not finite",
-                                 PARAMS[p].name, o->start[p], PARAMS[p].unit);
+            return ava_error_set(err, AVA_EINVAL, WHO ": start %s = %g%s%s is not finite",
+                                 PARAMS[p].name, o->start[p], sp(PARAMS[p].unit), PARAMS[p].unit);
     }
     double h = pb->slope.height;
     for (size_t i = 0; i < d->n; i++) {
@@ -389,8 +392,9 @@ int ava_fit(const ava_problem *pb, const ava_data *data, const ava_fit_options *
         double lo = opt->lower[q], hi = opt->upper[q];
         if ((isfinite(lo) && !(x > lo)) || (isfinite(hi) && !(x < hi))) {
             st = ava_error_set(err, AVA_EINVAL,
-                               WHO ": start %s = %g %s is not strictly inside its bounds [%g, %g] %s",
-                               PARAMS[q].name, x, PARAMS[q].unit, lo, hi, PARAMS[q].unit);
+                               WHO ": start %s = %g%s%s is not strictly inside its bounds [%g, %g]%s%s",
+                               PARAMS[q].name, x, sp(PARAMS[q].unit), PARAMS[q].unit, lo, hi,
+                               sp(PARAMS[q].unit), PARAMS[q].unit);
             goto out;
         }
         gsl_vector_set(t0, (size_t)k, to_t(&M, k, x));
