@@ -50,8 +50,7 @@ ava_fit_options ava_fit_options_defaults(void)
     return o;
 }
 
-/* A space before a unit, none when there is no unit. */
-static const char *sp(const char *unit) { return unit[0] ? " " : ""; }
+#define sp ava__sp
 
 /* ---- the model --------------------------------------------------------- */
 

@@ -5,6 +5,9 @@
 #include <math.h>
 #include "avashear/avashear.h"
 
+/* A space before a unit, none when there is no unit ("" for none). */
+static inline const char *ava__sp(const char *unit) { return unit[0] ? " " : ""; }
+
 /* ---- checks of single values; each names parameter, value, range, unit -- */
 int ava__check_finite(const char *who, const char *name, double v,
                       const char *unit, ava_error *err);

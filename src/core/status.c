@@ -36,8 +36,8 @@ void ava_error_clear(ava_error *err)
     }
 }
 
-/* The unit goes after the value, as a person would write it; "" for none. */
-static const char *sp(const char *unit) { return unit[0] ? " " : ""; }
+/* The unit goes after the value, as a person would write it. */
+#define sp ava__sp
 
 /* %g prints NaN as "-nan" or "nan" depending on its sign bit; say NaN. */
 static double shown(double v) { return isnan(v) ? NAN : v; }
