@@ -341,7 +341,15 @@ int l_failure(lua_State *L, const char *fname, const char *ctx,
     case AVA_EINTR:
         lua_pushliteral(L, "interrupted");
         return lua_error(L);
-    case AVA_ECALLBACK:
+    case AVA_ECALLBACK: {
+        /* Ctrl-C inside a Lua callback surfaces as the callback's error;
+         * it is an interrupt, and says so unchanged. */
+        volatile const int *flag = l_interrupt(L);
+        if (flag != NULL && *flag) {
+            lua_pushliteral(L, "interrupted");
+            return lua_error(L);
+        }
+    }
         if (detail != NULL)
             return luaL_error(L, "%s: %s\n%s", fname, msg, detail);
         /* fall through */
