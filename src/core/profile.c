@@ -133,6 +133,12 @@ static const double LOB_A[5][5] = {
     { 0.1, 49.0 / 90, 32.0 / 45, 49.0 / 90, 0.1 },
 };
 
+/* The integral over the left half [-1, 0] of the cubic through the first
+ * four nodes: with LOB_A[2] (the quartic through all five) a null rule of
+ * degree 3 that checks the velocity at the midpoint of a paired panel. */
+static const double LOB_HALF3[4] = { 0.0625, 6.50118366646085600e-01, 11.0 / 36,
+                                     -1.81739222016411100e-02 };
+
 #define MAX_DEPTH 60
 #define STACK_SIZE 160
 #define MAX_EVALUATIONS 20000000u
@@ -224,7 +230,7 @@ static void node_scale(integ *I, const ava__node *nd)
 }
 
 /* Adds an accepted panel's contributions to every integral. */
-static void accept(integ *I, const ava__node nd[5])
+static void accept(integ *I, const ava__node nd[5], double *u_mid)
 {
     const ava_rheology *r = &I->f->pb->rheology;
     double a = nd[0].z, b = nd[4].z, w = b - a, hw = 0.5 * w;
@@ -232,6 +238,7 @@ static void accept(integ *I, const ava__node nd[5])
     for (int j = 0; j < 5; j++) {
         double g = nd[j].loc.shear_rate, uj = I->u;
         for (int k = 0; k < 5; k++) uj += hw * LOB_A[j][k] * nd[k].loc.shear_rate;
+        if (j == 2 && u_mid) *u_mid = uj;
         G += LOB_W[j] * g;
         Ub += LOB_W[j] * (b - nd[j].z) * g;   /* int (b - z) gdot: int u by parts */
         U2 += LOB_W[j] * uj * uj;
@@ -283,8 +290,17 @@ static void push(panel *stack, int *top, const ava__node *a, const ava__node *b,
 
 /* Integrates from node a to node b, which must follow the last accepted
  * panel.  Depth-first with the left half first, so panels arrive in order
- * of z and I->u is always the velocity at the current panel's start. */
-static int interval(integ *I, const ava__node *a, const ava__node *b)
+ * of z and I->u is always the velocity at the current panel's start.
+ *
+ * With `pair` (an output node halfway between a and b), the first panel
+ * spans two output intervals and reuses that node as its Lobatto midpoint:
+ * two new evaluations for two intervals where the profile is smooth.  It is
+ * accepted only if the velocity at the midpoint (from the quartic through
+ * the five nodes) also passes a null-rule check; otherwise, or at a change
+ * of state, it is split there and each half goes the ordinary way.
+ * *u_pair receives the velocity at the pair's midpoint. */
+static int interval(integ *I, const ava__node *a, const ava__node *b, const ava__node *pair,
+                    double *u_pair)
 {
     panel stack[STACK_SIZE];
     int top = 0;
@@ -296,14 +312,16 @@ static int interval(integ *I, const ava__node *a, const ava__node *b)
         panel P = stack[--top];
         double w = P.b.z - P.a.z, mid = 0.5 * (P.a.z + P.b.z), hw = 0.5 * w;
         ava__node nd[5];
-        int st, k;
+        int st, k, paired = pair && P.depth == 0;
 
         if (stop && *stop) return ava_error_set(I->err, AVA_EINTR, "solve: interrupted");
+        if (pair && P.depth > 0 && P.a.z == pair->z) *u_pair = I->u;   /* left half done */
         if (w <= 0) continue;
         nd[0] = P.a;
         nd[4] = P.b;
+        if (paired) nd[2] = *pair;
         if ((st = evaluate(I, mid - hw * LOB_X, &nd[1])) ||
-            (st = evaluate(I, mid, &nd[2])) ||
+            (!paired && (st = evaluate(I, mid, &nd[2]))) ||
             (st = evaluate(I, mid + hw * LOB_X, &nd[3])))
             return st;
         for (int j = 1; j < 4; j++) node_scale(I, &nd[j]);
@@ -314,6 +332,11 @@ static int interval(integ *I, const ava__node *a, const ava__node *b)
         int last = nd[4].z >= h ? 3 : 4;
         for (k = 0; k < last; k++)
             if (nd[k].loc.state != nd[k + 1].loc.state) break;
+        if (paired && k < last) {           /* keep the midpoint an output */
+            push(stack, &top, &nd[2], &P.b, 1, INFINITY);
+            push(stack, &top, &P.a, &nd[2], 1, INFINITY);
+            continue;
+        }
         if (k < last && room && I->transitions < I->max_transitions) {
             /* A change of state between nodes k and k+1: locate it. */
             ava__node lo = nd[k], hi = nd[k + 1], m;
@@ -341,6 +364,16 @@ static int interval(integ *I, const ava__node *a, const ava__node *b)
         double allow = I->tol * sqrt(w / h);
         double error = fmax(fabs(g5 - g3) / I->scale_g, fabs(r5 - r3) / I->scale_R);
         int fine = !(error > allow);      /* also true for 0/0: nothing flows */
+        if (paired) {
+            double d = 0;
+            for (int j = 0; j < 4; j++) d += (LOB_A[2][j] - LOB_HALF3[j]) * nd[j].loc.shear_rate;
+            d += LOB_A[2][4] * nd[4].loc.shear_rate;
+            if (!fine || !(fabs(hw * d) / I->scale_g <= allow)) {
+                push(stack, &top, &nd[2], &P.b, 1, error);
+                push(stack, &top, &P.a, &nd[2], 1, error);
+                continue;
+            }
+        }
         /* A smooth integrand loses a factor 32 per halving, a singular or
          * discontinuous one at least 2; noise loses about 2 in *both*
          * halves, everywhere.  Stalls are counted and, past a budget, no
@@ -353,7 +386,7 @@ static int interval(integ *I, const ava__node *a, const ava__node *b)
             continue;
         }
         if (!fine || k < last) I->unresolved++;
-        accept(I, nd);
+        accept(I, nd, paired ? u_pair : NULL);
     }
     return AVA_OK;
 }
@@ -410,19 +443,31 @@ int ava__integrate(const ava__flow *f, ava__eval_fn eval, void *ctx,
         node_scale(&I, &nd);
     }
     out->u[0] = pb->slip;
-    for (size_t i = 0; i + 1 < n; i++) {
+    for (size_t i = 0; i + 1 < n;) {
         ava__node a, b, c;
         load(out, i, &a);
         load(out, i + 1, &b);
         while (ib < nbreaks && breaks[ib] <= a.z + 1e-12 * h) ib++;
+        /* Two uniform output intervals with no breakpoint make one panel. */
+        if (!pb->heights && i + 2 < n &&
+            !(ib < nbreaks && breaks[ib] < out->z[i + 2] - 1e-12 * h)) {
+            load(out, i + 2, &c);
+            double u_mid = NAN;
+            if ((st = interval(&I, &a, &c, &b, &u_mid))) return st;
+            out->u[i + 1] = u_mid;
+            out->u[i + 2] = I.u;
+            i += 2;
+            continue;
+        }
         for (; ib < nbreaks && breaks[ib] < b.z - 1e-12 * h; ib++) {
             if ((st = evaluate(&I, breaks[ib], &c))) return st;
             node_scale(&I, &c);
-            if ((st = interval(&I, &a, &c))) return st;
+            if ((st = interval(&I, &a, &c, NULL, NULL))) return st;
             a = c;
         }
-        if ((st = interval(&I, &a, &b))) return st;
+        if ((st = interval(&I, &a, &b, NULL, NULL))) return st;
         out->u[i + 1] = I.u;
+        i++;
     }
 
     double mean = I.int_u / h;

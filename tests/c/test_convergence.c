@@ -65,9 +65,11 @@ static void tolerance_sweep(size_t points)
         CHECK(r[NTOL - 1].evals > r[0].evals);
 }
 
-/* With the loosest tolerance the panels are the output intervals, so the
- * error on a uniform grid of N points shows the rule itself: 5-point
- * Lobatto is exact to degree 7, hence error ~ dz^8. */
+/* With the loosest tolerance no panel is refined: each panel spans two
+ * output intervals (the output node between them is its Lobatto midpoint),
+ * plus one single interval when their number is odd.  The error on a
+ * uniform grid of N points then shows the rule itself: 5-point Lobatto is
+ * exact to degree 7, hence error ~ dz^8. */
 static void rule_order(void)
 {
     static const size_t N[] = {6, 11, 21, 41, 81, 161};
@@ -84,10 +86,10 @@ static void rule_order(void)
             p = log(r[k - 1].err / r[k].err) / log(2.0);
         printf("%6zu %12.3e %8zu %8zu %8.2f\n", N[k], r[k].err, r[k].evals,
                r[k].panels, p);
-        /* no refinement: one panel per output interval */
-        CHECK_INT(r[k].panels, N[k] - 1);
-        /* the asymptotic range, above the rounding floor */
-        if (N[k] > 21 && r[k].err > 1e-13)
+        /* no refinement: one panel per pair of output intervals */
+        CHECK_INT(r[k].panels, (N[k] - 1) / 2 + (N[k] - 1) % 2);
+        /* the asymptotic range (panels of 2 dz), above the rounding floor */
+        if (N[k] > 41 && r[k].err > 1e-13)
             CHECK(p > 7.5 && p < 8.5);
     }
 }
