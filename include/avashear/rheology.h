@@ -67,6 +67,11 @@ typedef struct ava_rheology_type {
     /* Plain-words description with formula, numbers and units. Returns the
      * length snprintf would have written. */
     int (*describe)(const void *params, char *buf, size_t size);
+
+    /* Optional. The largest stress S >= 0 [Pa] at which shear_rate gives
+     * no motion under the policy (the yield stress; 0 if any stress moves
+     * the material).  NULL: found by bisection where needed. */
+    double (*yield_stress)(const void *params, double N, double R, ava_policy policy);
 } ava_rheology_type;
 
 /* A rheology: a type and a pointer to its (caller-owned) parameters. */

@@ -151,21 +151,99 @@ typedef struct col {
     double *u, *un, *du, *du_prev;   /* node velocities and increments */
     double *x, *xt, *F, *Ft, *step, *sub, *diag, *sup;   /* Newton */
     double *R, *Rn, *phi, *phin, *gdot, *rigid, *src;  /* cells */
+    double *Y, *Gd;          /* per cell: yield stress, shear rate at Y + delta */
+    double *xsave;           /* stresses of the last accepted step */
+    double delta;            /* width of the yield ramp [Pa] */
     double *work;            /* tridiagonal scratch, 4 M */
     double E0, wg, wb, rin, rout, hin;   /* budget */
     size_t newton;
 } col;
 
-/* gdot = G(S) for a cell: the inverse law, odd in S; also reports rigidity. */
-static int cell_rate(col *c, size_t j, double S, double *g, int *rigid)
+/* The law's own inverse at |S| (no sign), for cell j. */
+static int law_rate(col *c, size_t j, double S, double *g)
 {
     const ava_rheology *r = &c->p->rheology;
     ava_local loc;
-    int st = r->type->shear_rate(r->params, fabs(S), c->N[j], c->R[j], (ava_policy)c->p->policy,
-                                 &loc, c->err);
-    if (st) return st;
-    *g = S < 0 ? -loc.shear_rate : loc.shear_rate;
-    if (rigid) *rigid = loc.state == AVA_STATE_RIGID;
+    int st = r->type->shear_rate(r->params, S, c->N[j], c->R[j], (ava_policy)c->p->policy, &loc,
+                                 c->err);
+    *g = loc.shear_rate;
+    return st;
+}
+
+/* Yield stress and the rate at its ramp's top, for every cell, with the
+ * current R.  A law without the hook is bisected for its yield stress. */
+static int prepare_yield(col *c)
+{
+    const ava_rheology *r = &c->p->rheology;
+    int st;
+    for (size_t j = 0; j < c->M; j++) {
+        double Y;
+        if (r->type->yield_stress) {
+            Y = r->type->yield_stress(r->params, c->N[j], c->R[j], (ava_policy)c->p->policy);
+        } else {
+            double lo = 0, hi = c->rgc * c->h + c->rgs * c->h + 1, g;
+            if ((st = law_rate(c, j, 0, &g))) return st;
+            if (g > 0) Y = 0;
+            else {
+                for (int i = 0; i < 200; i++) {   /* grow until it moves */
+                    if ((st = law_rate(c, j, hi, &g))) return st;
+                    if (g > 0) break;
+                    lo = hi; hi *= 2;
+                }
+                for (int i = 0; i < 100 && hi - lo > 1e-15 * hi; i++) {
+                    double m = 0.5 * (lo + hi);
+                    if ((st = law_rate(c, j, m, &g))) return st;
+                    if (g > 0) hi = m; else lo = m;
+                }
+                Y = lo;
+            }
+        }
+        c->Y[j] = Y;
+        if ((st = law_rate(c, j, Y + c->delta, &c->Gd[j]))) return st;
+    }
+    return AVA_OK;
+}
+
+/* gdot = G(S) for a cell, odd in S, and whether it is rigid.  Where R
+ * thins the law, its inverse jumps at the yield stress from 0 to a finite
+ * rate (the forward law has a plateau there: S = Y for every rate up to
+ * the jump), and an implicit step may need a rate inside the jump.  The
+ * jump is replaced by a smooth ramp (smoothstep, C1 at both ends) over
+ * [Y, Y + delta], delta = 1e-8 rho g h: a stress error of at most delta,
+ * while the inverse becomes continuously differentiable across the jump,
+ * the step always has a solution and Newton's direction is a descent
+ * direction of the residual's 2-norm. */
+static int cell_rate(col *c, size_t j, double S, double *g, int *rigid)
+{
+    double a = fabs(S), Y = c->Y[j], v;
+    int st;
+    if (rigid) *rigid = a <= Y;
+    if (a <= Y) { *g = 0; return AVA_OK; }
+    if (a < Y + c->delta) {
+        double x = (a - Y) / c->delta;
+        v = c->Gd[j] * x * x * (3 - 2 * x);      /* smoothstep: C1 at both ends */
+    }
+    else if ((st = law_rate(c, j, a, &v))) return st;
+    *g = S < 0 ? -v : v;
+    return AVA_OK;
+}
+
+/* dG/dS for a cell: 0 where rigid (the one-sided derivative; the line
+ * search handles steps that cross the yield), the ramp's slope on the
+ * ramp, and a forward difference of the law above it. */
+static int cell_slope(col *c, size_t j, double S, double *slope)
+{
+    double a = fabs(S), Y = c->Y[j], g, g2;
+    int st;
+    if (a < Y) { *slope = 0; return AVA_OK; }
+    if (a < Y + c->delta) {
+        double x = (a - Y) / c->delta;
+        *slope = c->Gd[j] * 6 * x * (1 - x) / c->delta;
+        return AVA_OK;
+    }
+    double d = 1e-7 * (a + 1e-3 * c->rgc * c->h);
+    if ((st = law_rate(c, j, a, &g)) || (st = law_rate(c, j, a + d, &g2))) return st;
+    *slope = (g2 - g) / d;
     return AVA_OK;
 }
 
@@ -201,12 +279,12 @@ static int residual(col *c, const double *x, double dt, double *F, int jac)
         if ((st = cell_rate(c, j, s, &g, NULL))) return st;
         F[o + j] = (c->u[j + 1] - c->u[j]) / c->dz - g;
         if (jac) {
-            double d = 1e-7 * (fabs(s) + 1e-3 * c->rgc * c->h) + 1e-300, g2;
-            if ((st = cell_rate(c, j, s + d, &g2, NULL))) return st;
+            double slope;
+            if ((st = cell_slope(c, j, s, &slope))) return st;
             double a_up = dt / (c->rho * c->V[j + 1]), a_lo = dt / (c->rho * c->V[j]);
             int fixed_lo = j == 0 && !c->basal;
             c->sup[o + j] = j + 1 < M ? a_up / c->dz : 0;
-            c->diag[o + j] = -a_up / c->dz - (fixed_lo ? 0 : a_lo / c->dz) - (g2 - g) / d;
+            c->diag[o + j] = -a_up / c->dz - (fixed_lo ? 0 : a_lo / c->dz) - slope;
             c->sub[o + j] = (j > 0 || c->basal) ? a_lo / c->dz : 0;
         }
     }
@@ -242,13 +320,25 @@ static double norm_inf(const double *v, size_t n, double wbase, int basal)
     return m;
 }
 
+/* The line search's merit: the 2-norm, differentiable where the max-norm
+ * is not, so Newton's direction always lowers it for a small enough step. */
+static double norm_2(const double *v, size_t n, double wbase, int basal)
+{
+    double s = 0;
+    for (size_t i = 0; i < n; i++) {
+        double x = v[i] * (basal && i == 0 ? wbase : 1);
+        s += x * x;
+    }
+    return sqrt(s);
+}
+
 /* max-norm of the residual at x + lambda step (into c->xt, c->Ft). */
 static int trial(col *c, double lambda, double dt, double wbase, double *norm)
 {
     size_t n = c->nx;
     for (size_t i = 0; i < n; i++) c->xt[i] = c->x[i] + lambda * c->step[i];
     int st = residual(c, c->xt, dt, c->Ft, 0);
-    *norm = st ? INFINITY : norm_inf(c->Ft, n, wbase, c->basal);
+    *norm = st ? INFINITY : norm_2(c->Ft, n, wbase, c->basal);
     return st;
 }
 
@@ -295,15 +385,24 @@ static int newton(col *c, double dt)
      * scale, or at the rounding level of the stress increments
      * dt S/(rho dz) that make up the velocities. */
     double round = 64 * DBL_EPSILON * (vscale + dt * sscale / (c->rho * 0.5 * c->dz)) / c->dz;
+    /* On a yield ramp the residual cannot fall below slope x ulp(S). */
+    double ramp = 0;
+    for (size_t j = 0; j < c->M; j++) ramp = fmax(ramp, 1.5 * c->Gd[j] / c->delta);
+    round = fmax(round, 8 * DBL_EPSILON * ramp * sscale);
     double ftol = fmax(1e-11 * vscale / c->h, round), wbase = 1 / c->h;   /* base row is in m/s */
     int st;
     if ((st = residual(c, c->x, dt, c->F, 1))) return st;
-    double fn = norm_inf(c->F, n, wbase, c->basal);
+    double fn = norm_2(c->F, n, wbase, c->basal);
     for (int it = 0; it < 60; it++) {
-        if (fn <= ftol) return AVA_OK;
+        if (norm_inf(c->F, n, wbase, c->basal) <= ftol) return AVA_OK;
         c->newton++;
         for (size_t i = 0; i < n; i++) c->step[i] = -c->F[i];
         thomas(n, c->sub, c->diag, c->sup, c->step);
+        /* On a yield ramp a residual below slope x ulp(S) is out of reach:
+         * a step at the rounding level of the stresses is convergence. */
+        double big = 0, sig = 1e-3 * (c->rgc + c->rgs) * c->h;
+        for (size_t i = 0; i < n; i++) big = fmax(big, fabs(c->step[i]) / (fabs(c->x[i]) + sig));
+        if (big <= 16 * DBL_EPSILON) return AVA_OK;
         double lambda = 1, ft = INFINITY;
         for (int k = 0; k < 30; k++, lambda *= 0.5) {
             if ((st = trial(c, lambda, dt, wbase, &ft)) && st != AVA_ENOSTEADY) return st;
@@ -316,9 +415,9 @@ static int newton(col *c, double dt)
         }
         memcpy(c->x, c->xt, n * sizeof(double));
         if ((st = residual(c, c->x, dt, c->F, 1))) return st;
-        fn = norm_inf(c->F, n, wbase, c->basal);
+        fn = norm_2(c->F, n, wbase, c->basal);
     }
-    return fn <= ftol ? AVA_OK : AVA_ENOCONV;
+    return norm_inf(c->F, n, wbase, c->basal) <= ftol ? AVA_OK : AVA_ENOCONV;
 }
 
 /* One implicit step of  dz dX/dt = q_{j-1/2} - q_{j+1/2} + dz (src - decay X),
@@ -474,14 +573,16 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
     c.rgc = c.rho * p->slope.gravity * cos(phi);
     c.Nb = c.rgc * c.h;
     size_t M = c.M, nn = M + 1;
-    double *mem = calloc(5 * nn + 8 * (M + 1) + 8 * M + 3 * M, sizeof(double));
+    double *mem = calloc(5 * nn + 9 * (M + 1) + 10 * M + 3 * M, sizeof(double));
     if (!mem) return ava_error_set(err, AVA_ENOMEM, WHO ": out of memory for %zu cells", M);
     double *q = mem;
     c.V = q; q += nn; c.u = q; q += nn; c.un = q; q += nn; c.du = q; q += nn; c.du_prev = q; q += nn;
     c.x = q; q += M + 1; c.xt = q; q += M + 1; c.F = q; q += M + 1; c.Ft = q; q += M + 1;
     c.step = q; q += M + 1; c.sub = q; q += M + 1; c.diag = q; q += M + 1; c.sup = q; q += M + 1;
+    c.xsave = q; q += M + 1;
     c.N = q; q += M; c.R = q; q += M; c.Rn = q; q += M; c.phi = q; q += M; c.phin = q; q += M;
     c.gdot = q; q += M; c.rigid = q; q += M; c.src = q; q += M;
+    c.Y = q; q += M; c.Gd = q; q += M;
     c.work = q;
 
     for (size_t j = 0; j <= M; j++) c.V[j] = (j == 0 || j == M) ? 0.5 * c.dz : c.dz;
@@ -490,6 +591,8 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
     if (!c.basal) c.u[0] = p->slip;
     for (size_t j = 0; j < M; j++) c.R[j] = p->initial_rke ? p->initial_rke[j] : 0;
     for (size_t j = 0; j < M; j++) c.gdot[j] = (c.u[j + 1] - c.u[j]) / c.dz;
+    c.delta = 1e-8 * (c.rgc + c.rgs) * c.h;
+    if ((st = prepare_yield(&c))) goto out;
     initial_stress(&c);
     for (size_t j = 0; j < M; j++) {
         double g;
@@ -528,10 +631,10 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
         double target = fmin(t_out, p->duration);
         double h_step = fmin(dt, target - t);
         memcpy(c.un, c.u, nn * sizeof(double));
-        memcpy(c.xt, c.x, c.nx * sizeof(double));      /* keep the last stresses */
+        memcpy(c.xsave, c.x, c.nx * sizeof(double));   /* keep the last stresses */
         st = newton(&c, h_step);
         if (st == AVA_ENOCONV) {
-            memcpy(c.x, c.xt, c.nx * sizeof(double));
+            memcpy(c.x, c.xsave, c.nx * sizeof(double));
             memcpy(c.u, c.un, nn * sizeof(double));
             run->rejected++;
             dt = 0.25 * h_step;
@@ -564,11 +667,13 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
         double tol = p->tolerance * vscale;
         if (have_prev && e > tol && h_step > 1e-12 * p->duration) {
             memcpy(c.u, c.un, nn * sizeof(double));
+            memcpy(c.x, c.xsave, c.nx * sizeof(double));
             run->rejected++;
             dt = h_step * fmax(0.2, 0.9 * sqrt(tol / e));
             continue;
         }
         if ((st = finish_step(&c, h_step))) goto out;
+        if ((st = prepare_yield(&c))) goto out;    /* R has changed */
         t += h_step;
         run->steps++;
         int at_rest = 1;

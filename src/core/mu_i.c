@@ -83,7 +83,13 @@ static int mu_i_describe(const void *vp, char *buf, size_t size)
                     p->mu_s, p->mu_2, p->i0, p->grain_diameter, p->particle_density);
 }
 
+static double mu_i_yield(const void *vp, double N, double R, ava_policy policy)
+{
+    (void)R; (void)policy;
+    return ((const ava_mu_i_params *)vp)->mu_s * N;
+}
+
 const ava_rheology_type ava_mu_i_type = {
     "mu_i", sizeof(ava_mu_i_params), 0,
-    mu_i_check, mu_i_stress, mu_i_shear_rate, NULL, mu_i_split, mu_i_describe,
+    mu_i_check, mu_i_stress, mu_i_shear_rate, NULL, mu_i_split, mu_i_describe, mu_i_yield,
 };

@@ -294,8 +294,22 @@ static int norem_describe(const void *vp, char *buf, size_t size)
                     p->exponent, qtext);
 }
 
+/* Y = a + b N^k, less under ALLOW where R lets the material flow below it
+ * with m' > m: n = 1 moves for D > -c; n > 1 once D exceeds the minimum of
+ * m x^n - c x^p; n < 1 at any stress. */
+static double norem_yield(const void *vp, double N, double R, ava_policy policy)
+{
+    const ava_norem_params *p = vp;
+    double Y = yield_stress(p, N), c = thinning_coefficient(p, R), n = p->exponent;
+    if (policy != AVA_POLICY_ALLOW || c == 0) return Y;
+    if (n == 1) return fmax(Y - c, 0);
+    if (n < 1) return 0;
+    double pw = 0.5 * (n - 1), xs = pow(c * pw / (n * p->viscosity), 1 / (n - pw));
+    return fmax(Y + p->viscosity * pow(xs, n) - c * pow(xs, pw), 0);
+}
+
 const ava_rheology_type ava_norem_type = {
     "norem", sizeof(ava_norem_params), 1,
     norem_check, norem_stress, norem_shear_rate, norem_balance, norem_split,
-    norem_describe,
+    norem_describe, norem_yield,
 };
