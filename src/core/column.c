@@ -617,7 +617,7 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
     double dt = fmin(dt_max, 1e-4 * fmax(t_visc, 1e-6)), dt_prev = 0;
     size_t k_out = 1;
     double t_out = p->output_every;
-    int have_prev = 0;
+    int have_prev = 0, just_rejected = 0;
     while (t < p->duration * (1 - 1e-12)) {
         if (p->interrupt && *p->interrupt) {
             sample(&c, run, t);
@@ -670,6 +670,7 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
             memcpy(c.x, c.xsave, c.nx * sizeof(double));
             run->rejected++;
             dt = h_step * fmax(0.2, 0.9 * sqrt(tol / e));
+            just_rejected = 1;
             continue;
         }
         if ((st = finish_step(&c, h_step))) goto out;
@@ -684,6 +685,8 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
         dt_prev = h_step;
         have_prev = 1;
         double grow = e > 0 ? fmin(2, fmax(0.2, 0.9 * sqrt(tol / e))) : 2;
+        if (just_rejected) grow = fmin(grow, 1);   /* no growth right after a rejection */
+        just_rejected = 0;
         dt = fmin(dt_max, fmax(h_step, dt) * grow);
         if (t >= target * (1 - 1e-12)) {
             sample(&c, run, t);
