@@ -33,11 +33,13 @@ typedef struct ava_problem {
                                   strictly increasing from 0 to h; NULL means
                                   uniform, z_i = h i/(points-1) */
     int policy;                /* ava_policy; default CLIP */
-    double tolerance;          /* relative quadrature tolerance; default 1e-10 */
+    double tolerance;          /* relative quadrature tolerance; default 1e-8 */
     volatile const int *interrupt; /* optional: non-zero stops with AVA_EINTR */
 } ava_problem;
 
-/* A problem with defaults: slope defaults, no R, 201 points, CLIP. */
+/* A problem with defaults: slope defaults, no R, 201 points, CLIP,
+ * tolerance 1e-8 (mean velocities then agree with closed forms to about
+ * 1e-11; see docs/c-api.md). */
 ava_problem ava_problem_defaults(void);
 int ava_problem_check(const ava_problem *pb, ava_error *err);
 

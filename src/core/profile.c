@@ -42,7 +42,7 @@ ava_problem ava_problem_defaults(void)
     pb.slip = 0;
     pb.points = 201;
     pb.policy = AVA_POLICY_CLIP;
-    pb.tolerance = 1e-10;
+    pb.tolerance = 1e-8;
     return pb;
 }
 
@@ -448,9 +448,9 @@ int ava__integrate(const ava__flow *f, ava__eval_fn eval, void *ctx,
         load(out, i, &a);
         load(out, i + 1, &b);
         while (ib < nbreaks && breaks[ib] <= a.z + 1e-12 * h) ib++;
-        /* Two uniform output intervals with no breakpoint make one panel. */
-        if (!pb->heights && i + 2 < n &&
-            !(ib < nbreaks && breaks[ib] < out->z[i + 2] - 1e-12 * h)) {
+        /* Two equal output intervals with no breakpoint make one panel. */
+        if (i + 2 < n && !(ib < nbreaks && breaks[ib] < out->z[i + 2] - 1e-12 * h) &&
+            fabs(out->z[i + 1] - 0.5 * (out->z[i] + out->z[i + 2])) <= 4 * DBL_EPSILON * h) {
             load(out, i + 2, &c);
             double u_mid = NAN;
             if ((st = interval(&I, &a, &c, &b, &u_mid))) return st;
