@@ -97,6 +97,7 @@ local objects = {
   slope = "a slope (ava.slope)",
   rheology = "a rheology (ava.rheology or a preset)",
   rke = "an R assumption (ava.rke.*)",
+  profile = "a profile (ava.solve)",
 }
 
 local bc_options = {
@@ -208,6 +209,62 @@ local function bad_value(o, v, label)
     if not (v[1] < v[2]) then
       return ("%s = {%.14g, %.14g}%s: lower must be below upper"):format(label, v[1], v[2], unit(o))
     end
+  elseif t == "boolean" then
+    if type(v) ~= "boolean" then
+      return ("%s must be true or false, got %s"):format(label, kind_of(v))
+    end
+  elseif t == "either" then
+    -- ava.column: one of the types in o.types, e.g. a profile, a function or a number
+    for _, ty in ipairs(o.types) do
+      if not bad_value({ type = ty, unit = o.unit }, v, label) then return nil end
+    end
+    local words = {}
+    for i, ty in ipairs(o.types) do
+      words[i] = objects[ty] or (ty == "number" and "a number" .. unit(o)) or ("a " .. ty)
+    end
+    return ("%s must be %s, got %s"):format(label, table.concat(words, ", or "), kind_of(v))
+  elseif t == "fields" then
+    -- ava.column: a table of named sub-options, o.fields (option specs)
+    if type(v) ~= "table" then
+      return ("%s must be a table {%s =}, got %s"):format(
+        label, table.concat(names_of(o.fields), " =, "), kind_of(v))
+    end
+    local known = {}
+    for _, f in ipairs(o.fields) do known[f.name] = true end
+    local keys = {}
+    for k in pairs(v) do keys[#keys + 1] = k end
+    table.sort(keys, function(a, b) return tostring(a) < tostring(b) end)
+    for _, k in ipairs(keys) do
+      if not known[k] then return label .. ": " .. unknown(k, o.fields) end
+    end
+    for _, f in ipairs(o.fields) do
+      local x = rawget(v, f.name)
+      if x == nil and f.required then
+        return ("%s: missing '%s' (%s%s)"):format(label, f.name, f.doc,
+          (f.unit ~= "" and f.unit ~= "-") and ", " .. f.unit or "")
+      elseif x ~= nil then
+        local msg = bad_value(f, x, label .. "." .. f.name)
+        if msg then return msg end
+      end
+    end
+  elseif t == "heat_bc" then
+    -- ava.column: a heat condition {flux = W/m^2} or {value = K} (temperature rise)
+    local parts = { { name = "flux", type = "number", unit = "W/m^2" },
+                    { name = "value", type = "number", unit = "K" } }
+    if type(v) ~= "table" then
+      return ("%s must be a table {flux = W/m^2} or {value = K}, got %s"):format(label, kind_of(v))
+    end
+    for k in pairs(v) do
+      if k ~= "flux" and k ~= "value" then return label .. ": " .. unknown(k, parts) end
+    end
+    if v.flux ~= nil and v.value ~= nil then
+      return ("%s takes flux or value, not both"):format(label)
+    end
+    if v.flux == nil and v.value == nil then
+      return ("%s needs flux (W/m^2) or value (K)"):format(label)
+    end
+    local b = v.flux ~= nil and parts[1] or parts[2]
+    return bad_value(b, v[b.name], label .. "." .. b.name)
   end
   return nil
 end
@@ -345,13 +402,17 @@ function ava._fields(obj)
   local t = core.type(obj)
   if not t then return nil end
   local names = {}
-  local mt = ({ slope = "Slope", rheology = "Rheology", rke = "Rke", profile = "Profile" })[t]
+  local mt = ({ slope = "Slope", rheology = "Rheology", rke = "Rke", profile = "Profile",
+                column = "Column" })[t]
   for k in pairs(methods[mt]) do names[#names + 1] = k end
   if t == "profile" then
     for _, f in ipairs(options.Profile.fields) do names[#names + 1] = f.name end
     for _, f in ipairs(options.Profile.arrays) do names[#names + 1] = f.name end
     names[#names + 1] = "problem"
     names[#names + 1] = "branches"
+  elseif t == "column" then
+    for _, f in ipairs(options.Column.fields) do names[#names + 1] = f.name end
+    for _, f in ipairs(options.Column.arrays) do names[#names + 1] = f.name end
   else
     names[#names + 1] = "kind"
     for k in pairs(obj:options()) do names[#names + 1] = k end
@@ -383,5 +444,6 @@ ava.compare = require "avashear.compare"
 ava.sweep = require "avashear.sweep"
 ava.plot = require "avashear.plot"
 ava.fit = require("avashear.fit").fit
+ava.column = require("avashear.column").column
 
 return ava

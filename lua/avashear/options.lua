@@ -258,7 +258,7 @@ local M = {
   },
 
   type = {
-    summary = "The kind of an avashear object: \"slope\", \"rheology\", \"rke\", \"profile\", or nil.",
+    summary = "The kind of an avashear object: \"slope\", \"rheology\", \"rke\", \"profile\", \"column\", or nil.",
     example = "ava.type(value)",
     options = {},
   },
@@ -362,6 +362,156 @@ M.Fit = {
     field("points", "-", "number of data points"),
     field("weighted", "", "true when sigma was given"),
   },
+}
+
+-- ava.column and its run (help "column", help "Column").
+local heat_bc_doc = "{flux = W/m^2} (heat flux into the layer; 0: insulated) or {value = K} (temperature rise)"
+local policy_doc = "where R would need m' > m: clip (rigid there), allow (flow, report where), error (refuse)"
+
+M.column = {
+  summary = "The time-dependent column of fixed depth (physics.md 5): rho du/dt = dS/dz + rho g sin(phi), "
+            .. "dR/dt = k_R R'' + alpha S gdot - beta R (eq. 28), heat by eq. 29; backward Euler with adaptive "
+            .. "steps and exactly rigid zones.  Returns a run (help \"Column\") with time series, snapshots and "
+            .. "the energy budget of eq. 19.",
+  example = "ava.column{ slope =, rheology =, alpha =, beta =, diffusivity =, duration =, output_every =, "
+            .. "initial = { u = profile | function(z) | number, rke = R | function(z) | number } } -> run, "
+            .. "or nil, message, partial run",
+  options = {
+    opt("slope", "slope", "", "", "the slope, the (fixed) flow height and the density", REQUIRED),
+    opt("rheology", "rheology", "", "", "the constitutive law, with R taken from the evolving field", REQUIRED),
+    opt("alpha", "number", "-", "[0, 1)",
+        "share of the shear work S gdot that produces R; with a law that thins by R, beta/(1 - alpha) must "
+        .. "equal its production_decay q: give one of alpha, beta and the other follows (neither: the law's "
+        .. "own alpha, beta); a law with q = 0 leaves R passive", { default = "from the law, else 0" }),
+    opt("beta", "number", "1/s", ">= 0 (<= q)", "decay rate of R; 1/beta is the lifetime of the random energy",
+        { default = "from the law, else 0" }),
+    opt("diffusivity", "number", "m^2/s", ">= 0", "k_R: diffusivity of R"),
+    opt("conductivity", "number", "W/(m K)", ">= 0", "k_T: heat conductivity"),
+    opt("heat_capacity", "number", "J/(kg K)", "> 0", "c: specific heat, Phi = rho c T"),
+    opt("cells", "count", "-", "[4, 1000000]",
+        "M: velocities at the M + 1 nodes, S, gdot, R and T at the M cell centres"),
+    opt("duration", "number", "s", "> 0", "simulated time", REQUIRED),
+    opt("output_every", "number", "s", "> 0", "interval of the samples (time series and snapshots)",
+        { default = "duration/100" }),
+    opt("tolerance", "number", "-", "(0, 1)", "local error of a step relative to the velocity scale"),
+    opt("max_step", "number", "s", "> 0", "largest time step (the step control watches the velocity only)",
+        { default = "output_every" }),
+    opt("max_steps", "count", "-", ">= 1", "accepted and rejected steps before giving up"),
+    opt("slip", "number", "m/s", "finite", "u0: prescribed basal velocity u(0); or give basal",
+        { excludes = { "basal" } }),
+    opt("basal", "fields", "", "",
+        "basal friction law instead of a fixed u(0): {friction = mu_b [-] (default 0), viscosity = k_b [Pa s/m] "
+        .. "(required)}, S(0) = mu_b N(0) + k_b u(0), no sliding below the yield",
+        { excludes = { "slip" }, fields = {
+          opt("friction", "number", "-", ">= 0", "mu_b: basal Coulomb friction", { default = 0 }),
+          opt("viscosity", "number", "Pa s/m", "> 0", "k_b: basal viscous drag", REQUIRED),
+        } }),
+    opt("rke_base", "bc", "", "", "R at z = 0: " .. bc_doc, { default = "{flux = 0}" }),
+    opt("rke_top", "bc", "", "", "R at z = h: " .. bc_doc .. "; what leaves is counted in rke_top_outflow",
+        { default = "{flux = 0}" }),
+    opt("heat_base", "heat_bc", "", "", "heat at z = 0: " .. heat_bc_doc, { default = "{flux = 0}" }),
+    opt("heat_top", "heat_bc", "", "", "heat at z = h: " .. heat_bc_doc, { default = "{flux = 0}" }),
+    opt("policy", "string", "", "clip, allow, error", policy_doc, { values = { "clip", "allow", "error" } }),
+    opt("initial", "fields", "", "",
+        "initial state {u =, rke =}: u a profile (ava.solve, its u at the nodes), a function(z) [m/s] or a "
+        .. "number; rke an R assumption (ava.rke.*, at the cell centres; balance and diffusive are solved for "
+        .. "the steady profile), a function(z) [J/m^3] or a number; absent: rest, and R = 0 (the profile's "
+        .. "own R when u is a profile)",
+        { default = "rest, R = 0", fields = {
+          opt("u", "either", "m/s", "", "initial velocity", { types = { "profile", "function", "number" } }),
+          opt("rke", "either", "J/m^3", ">= 0", "initial R", { types = { "rke", "function", "number" } }),
+        } }),
+    opt("progress", "either", "", "",
+        "true: a progress line on stderr while it is a terminal (never otherwise); false: none; "
+        .. "function(t [s], duration [s]) called after every sample instead",
+        { types = { "boolean", "function" }, default = true }),
+  },
+  returns = "a Column run (help \"Column\"); misuse raises; a numerical failure returns nil, a message and "
+            .. "the partial run (status \"failed\"); Ctrl-C in the host returns the partial run (status "
+            .. "\"interrupted\")",
+}
+
+M.Column = {
+  summary = "A run of ava.column: time series (1-based lists, one entry per sample), snapshots of the "
+            .. "profiles, counters, run.problem (the options that rebuild it).",
+  example = "run.time, run.mean_rke, run.series.residual, run:snapshot(k), run:snapshots(), run:at_time(t), "
+            .. "run:summary(), run:write_csv(path), ava.plot.sequence{ run }",
+  options = {},
+  fields = {
+    field("status", "", "\"done\", \"interrupted\" (Ctrl-C: the samples up to then) or \"failed\""),
+    field("samples", "-", "number of samples (every output_every, and at the end)"),
+    field("steps", "-", "accepted time steps"),
+    field("rejected", "-", "rejected time steps"),
+    field("newton_iterations", "-", "Newton iterations of the implicit steps"),
+    field("stopped_at", "s", "time from which u = 0 everywhere; nil if the layer is not at rest at the end"),
+    field("cells", "-", "M, the cells of the grid"),
+    field("nodes", "-", "M + 1, the velocity nodes"),
+    field("height", "m", "h, the flow height"),
+    field("duration", "s", "the duration asked for"),
+    field("end_time", "s", "time of the last sample"),
+    field("z_nodes", "m", "heights of the velocity nodes z_j = j h/M"),
+    field("z_centres", "m", "heights of the cell centres (R, T, S, gdot)"),
+    field("series", "", "every time series below by name (the same lists as run.<name>)"),
+    field("problem", "", "the resolved options: ava.column(run.problem) runs it again"),
+  },
+  arrays = {
+    field("time", "s", "t of the sample"),
+    field("mean_velocity", "m/s", "U_m = (1/h) int u dz (eq. 50)"),
+    field("surface_velocity", "m/s", "u(h)"),
+    field("basal_velocity", "m/s", "u(0)"),
+    field("mean_rke", "J/m^3", "R_m = (1/h) int R dz (eq. 51)"),
+    field("plug_thickness", "m", "rigid layer below the free surface"),
+    field("penetration_depth", "m", "z0 with R_m/R(0) = (z0/h)(1 - exp(-h/z0)) (eq. 51); inf if R does not fall, 0 if R(0) = 0"),
+    field("kinetic", "J/m^2", "K = int rho u^2/2 dz"),
+    field("random", "J/m^2", "int R dz"),
+    field("heat", "J/m^2", "int Phi dz, Phi = rho c T the heat gained"),
+    field("gravity_work", "J/m^2", "int_0^t int rho g sin(phi) u dz dt"),
+    field("basal_work", "J/m^2", "int_0^t S(0) u(0) dt, the work done against the base"),
+    field("rke_inflow", "J/m^2", "int_0^t (flux of R in at the base and the top) dt; outflow counts negative"),
+    field("rke_top_outflow", "J/m^2", "int_0^t (flux of R out through z = h) dt (the paper's link to the powder cloud)"),
+    field("heat_inflow", "J/m^2", "int_0^t (heat flux in) dt"),
+    field("residual", "J/m^2", "eq. 19: K + R + Phi - (K0 + R0 + Phi0) - (gravity_work - basal_work + rke_inflow + heat_inflow)"),
+  },
+}
+
+M["Column:snapshot"] = {
+  summary = "Sample k (1-based; negative counts from the end) as a table that ava.plot draws: u at the nodes z, "
+            .. "the cell quantities at z_centres, and the sample's time-series values.",
+  example = "run:snapshot(k) -> { time =, z =, u =, z_centres =, rke =, shear_rate =, stress =, temperature =, mean_velocity =, ... }",
+  options = {},
+  fields = {
+    field("index", "-", "k"),
+    field("time", "s", "t of the sample"),
+    field("z", "m", "the node heights (M + 1), where u is"),
+    field("u", "m/s", "velocity at the nodes"),
+    field("z_centres", "m", "the cell centres (M), where the cell quantities are"),
+    field("rke", "J/m^3", "R at the centres"),
+    field("shear_rate", "1/s", "gdot at the centres"),
+    field("stress", "Pa", "S at the centres"),
+    field("temperature", "K", "T rise at the centres"),
+    field("height", "m", "h"),
+    field("mean_velocity", "m/s", "and every other time series of run.series, at this sample"),
+  },
+}
+M["Column:snapshots"] = {
+  summary = "Every sample as a snapshot (see Column:snapshot), in time order.",
+  example = "run:snapshots()",
+  options = {},
+}
+M["Column:at_time"] = {
+  summary = "The snapshot of the sample nearest to time t [s] (the earlier one on a tie); t must lie in the run.",
+  example = "run:at_time(t)",
+  options = {},
+}
+M["Column:summary"] = {
+  summary = "What the run did, with units, one item per line: counters, first and last values, the largest eq. 19 residual.",
+  example = "print(run:summary())",
+  options = {},
+}
+M["Column:write_csv"] = {
+  summary = "Writes the time series as CSV, one row per sample, units in the header (to a temporary file, then renamed into place).",
+  example = "run:write_csv(path) -> true, or nil, message",
+  options = {},
 }
 
 -- The engine's defaults, where it has them (NaN, unset, stays absent).

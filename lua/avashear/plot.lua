@@ -322,6 +322,10 @@ local function read_profile(p, i)
   if type(p) == "table" and p.profile ~= nil and field(p, "z") == nil then
     p = p.profile
   end
+  -- A snapshot of ava.column keeps u at the nodes, the rest at the centres.
+  if type(p) == "table" and p.z_centres ~= nil then
+    p = plot.snapshot_profile(p, i)
+  end
   local z, u = field(p, "z"), field(p, "u")
   if type(z) ~= "table" or type(u) ~= "table" then
     fail("entry %d is a %s without z and u arrays, not a profile", i, type(p))
@@ -510,6 +514,125 @@ function plot.new(opts)
   -- gnuplot's warnings (an empty range, a skipped block) are worth seeing.
   if output:match("%S") then result.warnings = output end
   return result
+end
+
+---------------------------------------------------------------------------
+-- Snapshots of a time-dependent run (ava.column).  A snapshot has u at the
+-- M + 1 nodes z and the cell quantities (rke, shear_rate, stress) at the M
+-- centres z_centres; ava.plot draws one grid per profile, so a snapshot is
+-- put on the nodes and centres interleaved (z_0, c_1, z_1, ..., z_M):
+-- every stored value appears as it is; u at a centre is the mean of its two
+-- nodes (the scheme's u is linear in a cell); a cell quantity at an inner
+-- node is the mean of its two cells and at z = 0 and z = h the linear
+-- extrapolation from the two nearest centres (R kept >= 0).
+
+function plot.snapshot_profile(s, i)
+  i = i or 1
+  local z, u, zc = field(s, "z"), field(s, "u"), field(s, "z_centres")
+  if type(z) ~= "table" or type(u) ~= "table" or type(zc) ~= "table" then
+    fail("entry %d is not a snapshot (it needs z, u and z_centres)", i)
+  end
+  local n = #z
+  if n < 3 or #u ~= n or #zc ~= n - 1 then
+    fail("entry %d: a snapshot has z and u of one length (%d and %d) and "
+         .. "z_centres one shorter (%d)", i, n, #u, #zc)
+  end
+  local out = { z = {}, u = {}, time = s.time, height = z[n],
+                mean_velocity = s.mean_velocity,
+                surface_velocity = s.surface_velocity or u[n],
+                mean_rke = s.mean_rke }
+  for k = 1, n do
+    out.z[2 * k - 1], out.u[2 * k - 1] = z[k], u[k]
+    if k < n then
+      out.z[2 * k], out.u[2 * k] = zc[k], 0.5 * (u[k] + u[k + 1])
+    end
+  end
+  for _, name in ipairs { "rke", "shear_rate", "stress" } do
+    local c = s[name]
+    if type(c) == "table" and #c == n - 1 then
+      local m, v = n - 1, {}
+      local function ends(a, b, za, zb, zt)   -- line through (za, a), (zb, b) at zt
+        return a + (b - a) * (zt - za) / (zb - za)
+      end
+      for k = 1, m do v[2 * k] = c[k] end
+      for k = 2, m do v[2 * k - 1] = 0.5 * (c[k - 1] + c[k]) end
+      if m >= 2 then
+        v[1] = ends(c[1], c[2], zc[1], zc[2], z[1])
+        v[2 * m + 1] = ends(c[m - 1], c[m], zc[m - 1], zc[m], z[n])
+      else
+        v[1], v[3] = c[1], c[1]
+      end
+      if name == "rke" then
+        v[1], v[2 * m + 1] = math.max(v[1], 0), math.max(v[2 * m + 1], 0)
+      end
+      out[name] = v
+    end
+  end
+  return out
+end
+
+-- ava.plot.sequence{ run, times = { 0, 10, 30 }, ... } or
+-- ava.plot.sequence{ snapshot1, snapshot2, ... }: the profiles of a run at
+-- several times in one plot, labelled "t = 10 s" (labels = replaces them).
+-- With a run and no times, `count` samples (default 6) evenly spread over
+-- the run, the first and the last included.  Every other option is
+-- ava.plot's (quantity, quantities, normalise, file, title, ...).
+function plot.sequence(opts)
+  if type(opts) ~= "table" then
+    error("ava.plot.sequence: expected a table { run, times = ... } or "
+          .. "{ snapshot, ... }, got " .. type(opts), 2)
+  end
+  local first = opts[1]
+  local ok, snapshots = pcall(function() return first.snapshots end)
+  local run = ok and type(snapshots) == "function" and first or nil
+  local shots = {}
+  if run then
+    if #opts > 1 then
+      error("ava.plot.sequence: give one run, or a list of snapshots", 2)
+    end
+    if opts.times ~= nil then
+      if type(opts.times) ~= "table" or #opts.times == 0 then
+        error("ava.plot.sequence: times must be a non-empty list of times [s]", 2)
+      end
+      for k, t in ipairs(opts.times) do
+        local got, shot = pcall(run.at_time, run, t)
+        if not got then
+          error("ava.plot.sequence: times[" .. k .. "]: "
+                .. tostring(shot):gsub("^[^\n]-:%d+: ", ""), 2)
+        end
+        shots[k] = shot
+      end
+    else
+      local n, count = run.samples, opts.count or 6
+      if math.type(count) ~= "integer" or count < 1 then
+        error("ava.plot.sequence: count must be a positive integer", 2)
+      end
+      local last
+      for k = 1, math.min(count, n) do
+        local index = count == 1 and n
+                      or math.floor(1 + (n - 1) * (k - 1) / (count - 1) + 0.5)
+        if index ~= last then shots[#shots + 1] = run:snapshot(index) end
+        last = index
+      end
+    end
+  else
+    if opts.times ~= nil or opts.count ~= nil then
+      error("ava.plot.sequence: times and count pick from a run; give the run "
+            .. "as the first entry", 2)
+    end
+    for k, shot in ipairs(opts) do shots[k] = shot end
+  end
+  if #shots == 0 then error("ava.plot.sequence: no snapshots to draw", 2) end
+  local args, labels = {}, {}
+  for k, v in pairs(opts) do
+    if type(k) ~= "number" and k ~= "times" and k ~= "count" then args[k] = v end
+  end
+  for k, shot in ipairs(shots) do
+    args[k] = plot.snapshot_profile(shot, k)
+    labels[k] = format("t = %g s", shot.time or 0 / 0)
+  end
+  if args.labels == nil then args.labels = labels end
+  return plot.new(args)
 end
 
 plot.Plot = Plot

@@ -4,12 +4,12 @@
 #include "avashear_lua.h"
 #include "l_util.h"
 
-/* ava.type(v): "slope", "rheology", "rke", "profile" or nil. */
+/* ava.type(v): "slope", "rheology", "rke", "profile", "column" or nil. */
 static int l_type(lua_State *L)
 {
     static const char *const names[][2] = {
         {L_SLOPE, "slope"}, {L_RHEOLOGY, "rheology"}, {L_RKE, "rke"},
-        {L_PROFILE, "profile"},
+        {L_PROFILE, "profile"}, {L_COLUMN, "column"},
     };
     size_t i;
 
@@ -37,6 +37,8 @@ static int l_defaults(lua_State *L)
         return l_problem_defaults(L);
     if (strcmp(name, "fit") == 0)
         return l_fit_defaults(L);
+    if (strcmp(name, "column") == 0)
+        return l_column_defaults(L);
     if (strncmp(name, "rke.", 4) == 0 ? l_rke_defaults(L, name + 4)
                                       : l_rheology_defaults(L, name))
         return 1;
@@ -62,6 +64,7 @@ int luaopen_avashear_core(lua_State *L)
         {"solve", l_solve},
         {"calibrate_angle", l_calibrate_angle},
         {"fit", l_fit},
+        {"column", l_column},
         {"type", l_type},
         {"defaults", l_defaults},
         {NULL, NULL}
@@ -72,6 +75,7 @@ int luaopen_avashear_core(lua_State *L)
     } classes[] = {
         {"Slope", l_slope_open}, {"Rheology", l_rheology_open},
         {"Rke", l_rke_open}, {"Profile", l_profile_open},
+        {"Column", l_column_open},
     };
     size_t i;
 

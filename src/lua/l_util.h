@@ -11,6 +11,7 @@
 #define L_RHEOLOGY "avashear.Rheology"
 #define L_RKE      "avashear.Rke"
 #define L_PROFILE  "avashear.Profile"
+#define L_COLUMN   "avashear.Column"
 
 /* ---- objects ------------------------------------------------------------
  * Slopes, rheologies and R assumptions are immutable.  Each userdata starts
@@ -66,6 +67,7 @@ void l_slope_open(lua_State *L);      /* each leaves its methods table */
 void l_rheology_open(lua_State *L);
 void l_rke_open(lua_State *L);
 void l_profile_open(lua_State *L);
+void l_column_open(lua_State *L);
 
 int l_slope_new(lua_State *L);
 void l_slope_push(lua_State *L, const ava_slope *s);
@@ -80,6 +82,8 @@ int l_problem_defaults(lua_State *L);
 int l_fit(lua_State *L);
 int l_fit_defaults(lua_State *L);
 void l_fit_parameters(lua_State *L);
+int l_column(lua_State *L);
+int l_column_defaults(lua_State *L);
 
 /* ---- problems (l_profile.c), shared by solve, calibrate_angle and fit ---
  * A problem read from an option table (already checked) with the keys

@@ -19,6 +19,14 @@ foreach(spec module rheology rke solve calibrate errors callback fit)
   ava_lua_spec(${spec})
 endforeach()
 
+# ava.column: the spec also runs the host program to interrupt a run by Ctrl-C.
+ava_lua_spec(column)
+set_tests_properties(lua_column PROPERTIES TIMEOUT 300)
+if(TARGET avashear_cli)
+  set_property(TEST lua_column APPEND PROPERTY ENVIRONMENT
+               "AVASHEAR_HOST=$<TARGET_FILE:avashear_cli>")
+endif()
+
 add_executable(lua_interrupt_test interrupt_test.c)
 target_link_libraries(lua_interrupt_test PRIVATE avashear_lua PkgConfig::LUA)
 add_test(NAME lua_interrupt COMMAND lua_interrupt_test)
