@@ -22,9 +22,9 @@
 -- then found by a root find (on ln alpha) so that the least-squares decay
 -- rate of ln R_m over the table's span of 816 (3.75 to 41.45 s behind the
 -- front, 37.7 s of run) equals the table's: fitted to the three rows of
--- 816, and to all six rows as in Fig. 7.  The engine's step control
--- watches the velocity only, so max_step = 0.02 s keeps beta dt small
--- (backward Euler in R: rate error about beta^2 dt/2, under 1%).
+-- 816, and to all six rows as in Fig. 7.  max_step = 0.02 s keeps beta dt
+-- small (backward Euler in R: rate error about beta^2 dt/2, under 1%); the
+-- engine's step control also holds (beta dt)^2/2 to its tolerance.
 --
 -- What to look at.  The scan: with q fixed, R_m grows for beta below
 -- about 0.65/s (alpha above 0.16) and decays at the observed rate only
@@ -355,10 +355,13 @@ local function budget(extra)
            residual = worst, gravity_work = r.gravity_work[n],
            relative = worst / r.gravity_work[n], steps = r.steps }
 end
+-- A loose tolerance, so that the steps are the max_step and the order in
+-- dt shows (the step control would otherwise refine where it sees fit).
+local LOOSE = 0.5
 local budgets = {
-  budget { max_step = 2 * MAX_STEP }, budget { max_step = MAX_STEP },
-  budget { max_step = MAX_STEP / 2 },
-  budget { cells = options.cells // 2 }, budget { cells = 2 * options.cells },
+  budget { max_step = 2 * MAX_STEP, tolerance = LOOSE }, budget { max_step = MAX_STEP, tolerance = LOOSE },
+  budget { max_step = MAX_STEP / 2, tolerance = LOOSE },
+  budget { cells = options.cells // 2, tolerance = LOOSE }, budget { cells = 2 * options.cells, tolerance = LOOSE },
 }
 for i = 2, 3 do
   budgets[i].order = log(budgets[i - 1].residual / budgets[i].residual)

@@ -31,11 +31,14 @@ ava_column_params ava_column_defaults(void)
     return p;
 }
 
-static int check_bc(const char *name, const ava_bc *bc, const char *unit, ava_error *err)
+static int check_bc(const char *name, const ava_bc *bc, const char *unit, int nonnegative,
+                    ava_error *err)
 {
     if (bc->kind != AVA_BC_FLUX && bc->kind != AVA_BC_VALUE)
         return ava_error_set(err, AVA_EINVAL, WHO ": %s condition kind = %d is not flux (0) or value (1)",
                              name, bc->kind);
+    if (bc->kind == AVA_BC_VALUE && nonnegative)
+        return ava__check_nonnegative(WHO, name, bc->value, unit, err);
     return ava__check_finite(WHO, name, bc->value, bc->kind == AVA_BC_FLUX ? "W/m^2" : unit, err);
 }
 
@@ -49,10 +52,10 @@ int ava_column_check(const ava_column_params *p, ava_error *err)
         (st = ava__check_nonnegative(WHO, "diffusivity", p->diffusivity, "m^2/s", err)) ||
         (st = ava__check_nonnegative(WHO, "conductivity", p->conductivity, "W/(m K)", err)) ||
         (st = ava__check_positive(WHO, "heat_capacity", p->heat_capacity, "J/(kg K)", err)) ||
-        (st = check_bc("rke base", &p->rke_base, "J/m^3", err)) ||
-        (st = check_bc("rke top", &p->rke_top, "J/m^3", err)) ||
-        (st = check_bc("heat base", &p->heat_base, "K", err)) ||
-        (st = check_bc("heat top", &p->heat_top, "K", err)) ||
+        (st = check_bc("rke base", &p->rke_base, "J/m^3", 1, err)) ||
+        (st = check_bc("rke top", &p->rke_top, "J/m^3", 1, err)) ||
+        (st = check_bc("heat base", &p->heat_base, "K", 0, err)) ||
+        (st = check_bc("heat top", &p->heat_top, "K", 0, err)) ||
         (st = ava__check_positive(WHO, "duration", p->duration, "s", err)) ||
         (st = ava__check_positive(WHO, "output_every", p->output_every, "s", err)) ||
         (st = ava__check_range_open(WHO, "tolerance", p->tolerance, 0, 1, "", err)))
@@ -151,11 +154,14 @@ typedef struct col {
     double *u, *un, *du, *du_prev;   /* node velocities and increments */
     double *x, *xt, *F, *Ft, *step, *sub, *diag, *sup;   /* Newton */
     double *R, *Rn, *phi, *phin, *gdot, *rigid, *src;  /* cells */
-    double *Y, *Gd;          /* per cell: yield stress, shear rate at Y + delta */
-    double *xsave;           /* stresses of the last accepted step */
-    double delta;            /* width of the yield ramp [Pa] */
+    double *Y, *G0;          /* per cell: yield stress, rate just above it */
+    double *S, *G, *dS, *dG; /* per unknown: point on the law's graph and its
+                                derivatives along xi (see graph_point) */
+    double *kappa;           /* per unknown: xi = S + kappa gdot [Pa s or Pa s/m] */
+    double *Ssave, *Gsave;   /* the graph points of the last accepted step */
     double *work;            /* tridiagonal scratch, 4 M */
     double E0, wg, wb, rin, rout, hin;   /* budget */
+    int stop;                /* the progress callback asked to stop */
     size_t newton;
 } col;
 
@@ -170,7 +176,7 @@ static int law_rate(col *c, size_t j, double S, double *g)
     return st;
 }
 
-/* Yield stress and the rate at its ramp's top, for every cell, with the
+/* Yield stress and the rate just above it, for every cell, with the
  * current R.  A law without the hook is bisected for its yield stress. */
 static int prepare_yield(col *c)
 {
@@ -199,51 +205,80 @@ static int prepare_yield(col *c)
             }
         }
         c->Y[j] = Y;
-        if ((st = law_rate(c, j, Y + c->delta, &c->Gd[j]))) return st;
+        if ((st = law_rate(c, j, nextafter(Y, INFINITY), &c->G0[j]))) return st;
     }
     return AVA_OK;
 }
 
-/* gdot = G(S) for a cell, odd in S, and whether it is rigid.  Where R
- * thins the law, its inverse jumps at the yield stress from 0 to a finite
- * rate (the forward law has a plateau there: S = Y for every rate up to
- * the jump), and an implicit step may need a rate inside the jump.  The
- * jump is replaced by a smooth ramp (smoothstep, C1 at both ends) over
- * [Y, Y + delta], delta = 1e-8 rho g h: a stress error of at most delta,
- * while the inverse becomes continuously differentiable across the jump,
- * the step always has a solution and Newton's direction is a descent
- * direction of the residual's 2-norm. */
-static int cell_rate(col *c, size_t j, double S, double *g, int *rigid)
+/* gdot = G(S) of the law for a cell, odd in S: 0 up to the yield stress. */
+static int cell_rate(col *c, size_t j, double S, double *g)
 {
-    double a = fabs(S), Y = c->Y[j], v;
+    double a = fabs(S), v;
     int st;
-    if (rigid) *rigid = a <= Y;
-    if (a <= Y) { *g = 0; return AVA_OK; }
-    if (a < Y + c->delta) {
-        double x = (a - Y) / c->delta;
-        v = c->Gd[j] * x * x * (3 - 2 * x);      /* smoothstep: C1 at both ends */
-    }
-    else if ((st = law_rate(c, j, a, &v))) return st;
+    if (a <= c->Y[j]) { *g = 0; return AVA_OK; }
+    if ((st = law_rate(c, j, a, &v))) return st;
     *g = S < 0 ? -v : v;
     return AVA_OK;
 }
 
-/* dG/dS for a cell: 0 where rigid (the one-sided derivative; the line
- * search handles steps that cross the yield), the ramp's slope on the
- * ramp, and a forward difference of the law above it. */
-static int cell_slope(col *c, size_t j, double S, double *slope)
+typedef struct root_ctx { col *c; size_t j; double kappa, a; } root_ctx;
+
+static int resolvent_residual(void *vctx, double S, double *f)
 {
-    double a = fabs(S), Y = c->Y[j], g, g2;
+    root_ctx *k = vctx;
+    double g;
+    int st = law_rate(k->c, k->j, S, &g);
+    *f = S + k->kappa * g - k->a;
+    return st;
+}
+
+/* The point of cell j's law on its graph {(S, gdot)} with S + kappa gdot =
+ * xi, and the derivatives of S and gdot along xi.  The graph is monotone:
+ * rigid (gdot = 0) up to the yield stress Y, and where R thins the law its
+ * rate jumps there from 0 to G0 = 2 sqrt(qR/m): the forward law has a
+ * plateau S = Y for every rate up to G0.  In the variable xi (the
+ * resolvent of the graph) S and gdot are both single-valued, monotone and
+ * Lipschitz, with dS + kappa dgdot = 1: the implicit step is a well-posed
+ * equation in xi whatever the law, rigid zones and plateaus exactly
+ * represented, with no regularisation. */
+static int graph_point(col *c, size_t i, double xi)
+{
+    double a = fabs(xi), kap = c->kappa[i], S, g, dS, dg;
     int st;
-    if (a < Y) { *slope = 0; return AVA_OK; }
-    if (a < Y + c->delta) {
-        double x = (a - Y) / c->delta;
-        *slope = c->Gd[j] * 6 * x * (1 - x) / c->delta;
-        return AVA_OK;
+    if (c->basal && i == 0) {                      /* basal slip law, linear */
+        double Yb = c->p->basal_friction * c->Nb, kb = c->p->basal_viscosity;
+        if (a <= Yb) { S = a; g = 0; dS = 1; dg = 0; }
+        else {
+            dS = 1 / (1 + kap / kb);
+            S = (a + kap * Yb / kb) * dS;
+            g = (S - Yb) / kb;
+            dg = dS / kb;
+        }
+    } else {
+        size_t j = i - (size_t)c->basal;
+        double Y = c->Y[j], G0 = c->G0[j];
+        if (a <= Y) { S = a; g = 0; dS = 1; dg = 0; }
+        else if (a <= Y + kap * G0) { S = Y; g = (a - Y) / kap; dS = 0; dg = 1 / kap; }
+        else {
+            root_ctx k = { c, j, kap, a };
+            double lo = Y, hi = a - kap * G0, flo, fhi, g2;
+            if ((st = resolvent_residual(&k, lo, &flo)) || (st = resolvent_residual(&k, hi, &fhi)))
+                return st;
+            if (flo > 0) flo = 0;                  /* rounding at the plateau's top */
+            st = ava__brent(resolvent_residual, &k, lo, hi, flo, fhi, 4 * DBL_EPSILON * hi, &S);
+            if (st && st != AVA_ENOCONV) return st;
+            if ((st = law_rate(c, j, S, &g))) return st;
+            double d = 1e-7 * (S + 1e-3 * c->rgc * c->h);
+            if ((st = law_rate(c, j, S + d, &g2))) return st;
+            double slope = fmax((g2 - g) / d, 0);
+            dS = 1 / (1 + kap * slope);
+            dg = slope * dS;
+        }
     }
-    double d = 1e-7 * (a + 1e-3 * c->rgc * c->h);
-    if ((st = law_rate(c, j, a, &g)) || (st = law_rate(c, j, a + d, &g2))) return st;
-    *slope = (g2 - g) / d;
+    c->S[i] = xi < 0 ? -S : S;
+    c->G[i] = xi < 0 ? -g : g;
+    c->dS[i] = dS;
+    c->dG[i] = dg;
     return AVA_OK;
 }
 
@@ -268,33 +303,31 @@ static void velocities(col *c, const double *x, double dt, double *u)
     if (!c->basal) u[0] = c->p->slip;
 }
 
-/* Residual of the implicit step: kinematics minus the inverse law. */
+/* Residual of the implicit step in xi: kinematics minus the graph's rate
+ * (the basal row: u(0) minus the slip law's velocity). */
 static int residual(col *c, const double *x, double dt, double *F, int jac)
 {
     size_t M = c->M, o = (size_t)c->basal;
     int st;
-    velocities(c, x, dt, c->u);
+    for (size_t i = 0; i < c->nx; i++)
+        if ((st = graph_point(c, i, x[i]))) return st;
+    velocities(c, c->S, dt, c->u);
     for (size_t j = 0; j < M; j++) {
-        double s = x[o + j], g;
-        if ((st = cell_rate(c, j, s, &g, NULL))) return st;
-        F[o + j] = (c->u[j + 1] - c->u[j]) / c->dz - g;
+        F[o + j] = (c->u[j + 1] - c->u[j]) / c->dz - c->G[o + j];
         if (jac) {
-            double slope;
-            if ((st = cell_slope(c, j, s, &slope))) return st;
             double a_up = dt / (c->rho * c->V[j + 1]), a_lo = dt / (c->rho * c->V[j]);
             int fixed_lo = j == 0 && !c->basal;
-            c->sup[o + j] = j + 1 < M ? a_up / c->dz : 0;
-            c->diag[o + j] = -a_up / c->dz - (fixed_lo ? 0 : a_lo / c->dz) - slope;
-            c->sub[o + j] = (j > 0 || c->basal) ? a_lo / c->dz : 0;
+            c->sup[o + j] = j + 1 < M ? a_up / c->dz * c->dS[o + j + 1] : 0;
+            c->diag[o + j] = (-a_up / c->dz - (fixed_lo ? 0 : a_lo / c->dz)) * c->dS[o + j] - c->dG[o + j];
+            c->sub[o + j] = (j > 0 || c->basal) ? a_lo / c->dz * c->dS[o + j - 1] : 0;
         }
     }
     if (c->basal) {
-        double sb = x[0], d = 1e-7 * (fabs(sb) + 1e-3 * c->rgc * c->h) + 1e-300;
-        F[0] = c->u[0] - basal_rate(c, sb);
+        F[0] = c->u[0] - c->G[0];
         if (jac) {
             double a0 = dt / (c->rho * c->V[0]);
-            c->sup[0] = a0;
-            c->diag[0] = -a0 - (basal_rate(c, sb + d) - basal_rate(c, sb)) / d;
+            c->sup[0] = a0 * c->dS[1];
+            c->diag[0] = -a0 * c->dS[0] - c->dG[0];
             c->sub[0] = 0;
         }
     }
@@ -380,15 +413,11 @@ static int newton(col *c, double dt)
     size_t n = c->nx;
     double vscale = 1e-3, sscale = 0;
     for (size_t j = 0; j <= c->M; j++) vscale = fmax(vscale, fabs(c->un[j]));
-    for (size_t i = 0; i < n; i++) sscale = fmax(sscale, fabs(c->x[i]));
+    for (size_t i = 0; i < n; i++) sscale = fmax(sscale, fabs(c->S[i]));
     /* Converged when the kinematic mismatch is far below the velocity
      * scale, or at the rounding level of the stress increments
      * dt S/(rho dz) that make up the velocities. */
     double round = 64 * DBL_EPSILON * (vscale + dt * sscale / (c->rho * 0.5 * c->dz)) / c->dz;
-    /* On a yield ramp the residual cannot fall below slope x ulp(S). */
-    double ramp = 0;
-    for (size_t j = 0; j < c->M; j++) ramp = fmax(ramp, 1.5 * c->Gd[j] / c->delta);
-    round = fmax(round, 8 * DBL_EPSILON * ramp * sscale);
     double ftol = fmax(1e-11 * vscale / c->h, round), wbase = 1 / c->h;   /* base row is in m/s */
     int st;
     if ((st = residual(c, c->x, dt, c->F, 1))) return st;
@@ -398,8 +427,7 @@ static int newton(col *c, double dt)
         c->newton++;
         for (size_t i = 0; i < n; i++) c->step[i] = -c->F[i];
         thomas(n, c->sub, c->diag, c->sup, c->step);
-        /* On a yield ramp a residual below slope x ulp(S) is out of reach:
-         * a step at the rounding level of the stresses is convergence. */
+        /* A step at the rounding level of the unknowns is convergence. */
         double big = 0, sig = 1e-3 * (c->rgc + c->rgs) * c->h;
         for (size_t i = 0; i < n; i++) big = fmax(big, fabs(c->step[i]) / (fabs(c->x[i]) + sig));
         if (big <= 16 * DBL_EPSILON) return AVA_OK;
@@ -503,39 +531,55 @@ static void sample(col *c, ava_column_run *run, double t)
     memcpy(run->u + k * (M + 1), c->u, (M + 1) * sizeof(double));
     memcpy(run->rke + k * M, c->R, M * sizeof(double));
     memcpy(run->shear_rate + k * M, c->gdot, M * sizeof(double));
-    memcpy(run->stress + k * M, c->x + c->basal, M * sizeof(double));
+    memcpy(run->stress + k * M, c->S + c->basal, M * sizeof(double));
     for (size_t j = 0; j < M; j++)
         run->temperature[k * M + j] = c->phi[j] / (c->rho * c->p->heat_capacity);
     run->samples++;
-    if (c->p->progress) c->p->progress(c->p->progress_userdata, t, c->p->duration);
+    if (c->p->progress && c->p->progress(c->p->progress_userdata, t, c->p->duration))
+        c->stop = 1;
 }
 
-/* Stresses of the initial state that are consistent with rest where rigid:
- * a good first Newton guess is the static stress rho g sin(phi) (h - z). */
-static void initial_stress(col *c)
+/* A first graph point: the static stress rho g sin(phi) (h - z) and the
+ * law's rate there. */
+static int initial_stress(col *c)
 {
-    for (size_t j = 0; j < c->M; j++) c->x[c->basal + j] = c->rgs * (c->h - (j + 0.5) * c->dz);
-    if (c->basal) c->x[0] = c->rgs * c->h;
+    size_t o = (size_t)c->basal;
+    int st;
+    for (size_t j = 0; j < c->M; j++) {
+        c->S[o + j] = c->rgs * (c->h - (j + 0.5) * c->dz);
+        if ((st = cell_rate(c, j, c->S[o + j], &c->G[o + j]))) return st;
+    }
+    if (c->basal) {
+        c->S[0] = c->rgs * c->h;
+        c->G[0] = basal_rate(c, c->S[0]);
+    }
+    return AVA_OK;
+}
+
+/* The unknowns of a step of length dt: xi = S + kappa gdot from the last
+ * graph points, kappa = 1/|d(kinematic rate)/dS| so both terms weigh alike. */
+static void start_step(col *c, double dt)
+{
+    size_t o = (size_t)c->basal;
+    for (size_t j = 0; j < c->M; j++) c->kappa[o + j] = c->rho * c->dz * c->dz / (2 * dt);
+    if (c->basal) c->kappa[0] = c->rho * 0.5 * c->dz / dt;
+    for (size_t i = 0; i < c->nx; i++) c->x[i] = c->S[i] + c->kappa[i] * c->G[i];
 }
 
 /* Accepts the step: shear rates, R and heat updates, the energy budget. */
 static int finish_step(col *c, double dt)
 {
     size_t M = c->M;
-    const double *s = c->x + c->basal;
+    const double *s = c->S + c->basal;
     const ava_column_params *p = c->p;
-    int st;
     double ib, it;
     for (size_t j = 0; j < M; j++) {
-        double g;
-        int rigid;
         c->gdot[j] = (c->u[j + 1] - c->u[j]) / c->dz;
-        if ((st = cell_rate(c, j, s[j], &g, &rigid))) return st;
-        c->rigid[j] = rigid;
+        c->rigid[j] = c->G[c->basal + j] == 0;
         c->src[j] = p->alpha * s[j] * c->gdot[j];
     }
     for (size_t j = 0; j <= M; j++) c->wg += dt * c->rgs * c->V[j] * c->u[j];
-    double Sb = c->basal ? c->x[0] : s[0] + c->rgs * c->V[0];
+    double Sb = c->basal ? c->S[0] : s[0] + c->rgs * c->V[0];
     c->wb += dt * Sb * c->u[0];
     memcpy(c->Rn, c->R, M * sizeof(double));
     diffuse(c, dt, p->diffusivity, p->beta, &p->rke_base, &p->rke_top, 1, c->Rn, c->src, c->R, &ib, &it);
@@ -573,16 +617,17 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
     c.rgc = c.rho * p->slope.gravity * cos(phi);
     c.Nb = c.rgc * c.h;
     size_t M = c.M, nn = M + 1;
-    double *mem = calloc(5 * nn + 9 * (M + 1) + 10 * M + 3 * M, sizeof(double));
+    double *mem = calloc(5 * nn + 16 * (M + 1) + 10 * M + 3 * M, sizeof(double));
     if (!mem) return ava_error_set(err, AVA_ENOMEM, WHO ": out of memory for %zu cells", M);
     double *q = mem;
     c.V = q; q += nn; c.u = q; q += nn; c.un = q; q += nn; c.du = q; q += nn; c.du_prev = q; q += nn;
     c.x = q; q += M + 1; c.xt = q; q += M + 1; c.F = q; q += M + 1; c.Ft = q; q += M + 1;
     c.step = q; q += M + 1; c.sub = q; q += M + 1; c.diag = q; q += M + 1; c.sup = q; q += M + 1;
-    c.xsave = q; q += M + 1;
+    c.S = q; q += M + 1; c.G = q; q += M + 1; c.dS = q; q += M + 1; c.dG = q; q += M + 1;
+    c.kappa = q; q += M + 1; c.Ssave = q; q += M + 1; c.Gsave = q; q += M + 1;
     c.N = q; q += M; c.R = q; q += M; c.Rn = q; q += M; c.phi = q; q += M; c.phin = q; q += M;
     c.gdot = q; q += M; c.rigid = q; q += M; c.src = q; q += M;
-    c.Y = q; q += M; c.Gd = q; q += M;
+    c.Y = q; q += M; c.G0 = q; q += M;
     c.work = q;
 
     for (size_t j = 0; j <= M; j++) c.V[j] = (j == 0 || j == M) ? 0.5 * c.dz : c.dz;
@@ -591,21 +636,20 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
     if (!c.basal) c.u[0] = p->slip;
     for (size_t j = 0; j < M; j++) c.R[j] = p->initial_rke ? p->initial_rke[j] : 0;
     for (size_t j = 0; j < M; j++) c.gdot[j] = (c.u[j + 1] - c.u[j]) / c.dz;
-    c.delta = 1e-8 * (c.rgc + c.rgs) * c.h;
-    if ((st = prepare_yield(&c))) goto out;
-    initial_stress(&c);
-    for (size_t j = 0; j < M; j++) {
-        double g;
-        int rigid;
-        if ((st = cell_rate(&c, j, c.x[c.basal + j], &g, &rigid))) goto out;
-        c.rigid[j] = rigid && c.gdot[j] == 0;
-    }
+    if ((st = prepare_yield(&c)) || (st = initial_stress(&c))) goto out;
+    for (size_t j = 0; j < M; j++) c.rigid[j] = c.G[c.basal + j] == 0 && c.gdot[j] == 0;
     c.E0 = energy(&c);
 
     run->samples = 0;
     run->steps = run->rejected = run->newton_iterations = 0;
     run->stopped_at = NAN;
     run->status = AVA_OK;
+    {
+        int rest = 1;   /* a layer at rest that cannot move is stopped from t = 0 */
+        for (size_t j = 0; j <= M && rest; j++) rest = c.u[j] == 0;
+        for (size_t j = 0; j < M && rest; j++) rest = c.G[c.basal + j] == 0;
+        if (rest && (!c.basal || c.G[0] == 0)) run->stopped_at = 0;
+    }
     sample(&c, run, 0);
 
     double t = 0, dt_max = isnan(p->max_step) ? p->output_every : fmin(p->max_step, p->output_every);
@@ -619,6 +663,10 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
     double t_out = p->output_every;
     int have_prev = 0, just_rejected = 0;
     while (t < p->duration * (1 - 1e-12)) {
+        if (c.stop) {
+            run->status = st = ava_error_set(err, AVA_EINTR, WHO ": stopped by the progress callback at t = %g s", t);
+            goto out;
+        }
         if (p->interrupt && *p->interrupt) {
             sample(&c, run, t);
             run->status = st = ava_error_set(err, AVA_EINTR, WHO ": interrupted at t = %g s", t);
@@ -631,10 +679,13 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
         double target = fmin(t_out, p->duration);
         double h_step = fmin(dt, target - t);
         memcpy(c.un, c.u, nn * sizeof(double));
-        memcpy(c.xsave, c.x, c.nx * sizeof(double));   /* keep the last stresses */
+        memcpy(c.Ssave, c.S, c.nx * sizeof(double));   /* keep the last graph points */
+        memcpy(c.Gsave, c.G, c.nx * sizeof(double));
+        start_step(&c, h_step);
         st = newton(&c, h_step);
         if (st == AVA_ENOCONV) {
-            memcpy(c.x, c.xsave, c.nx * sizeof(double));
+            memcpy(c.S, c.Ssave, c.nx * sizeof(double));
+            memcpy(c.G, c.Gsave, c.nx * sizeof(double));
             memcpy(c.u, c.un, nn * sizeof(double));
             run->rejected++;
             dt = 0.25 * h_step;
@@ -646,17 +697,14 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
             continue;
         }
         if (st) goto out;
-        velocities(&c, c.x, h_step, c.u);
-        /* Rigid means rigid: where the inverse law gives exactly no motion
-         * the velocities are made equal (they agree with the momentum
-         * balance to the Newton tolerance), so a stopped layer is at rest
-         * exactly and does not creep by rounding. */
-        if (c.basal && basal_rate(&c, c.x[0]) == 0) c.u[0] = 0;
-        for (size_t j = 0; j < M; j++) {
-            double g;
-            if ((st = cell_rate(&c, j, c.x[c.basal + j], &g, NULL))) goto out;
-            if (g == 0) c.u[j + 1] = c.u[j];
-        }
+        velocities(&c, c.S, h_step, c.u);
+        /* Rigid means rigid: where the graph gives exactly no motion the
+         * velocities are made equal (they agree with the momentum balance to
+         * the Newton tolerance), so a stopped layer is at rest exactly and
+         * does not creep by rounding. */
+        if (c.basal && c.G[0] == 0) c.u[0] = 0;
+        for (size_t j = 0; j < M; j++)
+            if (c.G[c.basal + j] == 0) c.u[j + 1] = c.u[j];
         /* Local error of backward Euler ~ dt^2 u''/2, from two increments. */
         double vscale = 1e-3, e = 0;
         for (size_t j = 0; j <= M; j++) {
@@ -665,9 +713,22 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
             if (have_prev) e = fmax(e, 0.5 * fabs(c.du[j] - h_step / dt_prev * c.du_prev[j]));
         }
         double tol = p->tolerance * vscale;
+        /* R is error-controlled too, relative to its own scale: without
+         * shear it only decays, and a long step would decay it wrongly. */
+        if (have_prev && p->beta > 0) {
+            double rscale = 0;
+            for (size_t j = 0; j < M; j++) rscale = fmax(rscale, c.R[j]);
+            if (rscale > 0) {
+                /* backward Euler's relative error per step on the decay
+                 * dR/dt = -beta R is (beta dt)^2/2, held to the tolerance */
+                double er = 0.5 * p->beta * p->beta * h_step * h_step;
+                e = fmax(e, er / p->tolerance * tol);
+            }
+        }
         if (have_prev && e > tol && h_step > 1e-12 * p->duration) {
             memcpy(c.u, c.un, nn * sizeof(double));
-            memcpy(c.x, c.xsave, c.nx * sizeof(double));
+            memcpy(c.S, c.Ssave, c.nx * sizeof(double));
+            memcpy(c.G, c.Gsave, c.nx * sizeof(double));
             run->rejected++;
             dt = h_step * fmax(0.2, 0.9 * sqrt(tol / e));
             just_rejected = 1;

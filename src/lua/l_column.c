@@ -31,9 +31,9 @@ typedef struct l_run {
 /* The engine reports after every sample.  On a terminal (stderr a TTY) a
  * one-line indicator is drawn, at most ten times a second and only once a
  * run has taken a third of a second, so that short runs stay silent; a Lua
- * function given as `progress` is called instead.  The engine's callback
- * cannot fail, so an error in the function is kept and raised after the
- * run (the remaining calls are skipped). */
+ * function given as `progress` is called instead: returning false stops
+ * the run (kept, status "interrupted"), and an error in it stops the run
+ * and is raised after it. */
 typedef struct l_progress {
     lua_State *L;
     int fn;                   /* stack slot of the Lua function, or 0 */
@@ -82,33 +82,36 @@ static int l_column_error(lua_State *L, const char *fmt, ...)
     return luaL_error(L, "%s", msg);
 }
 
-static void l_progress_report(void *ud, double t, double duration)
+static int l_progress_report(void *ud, double t, double duration)
 {
     l_progress *pg = ud;
 
     if (pg->fn != 0) {
         lua_State *L = pg->L;
-        int base;
+        int base, stop = 0;
 
         if (pg->failed || !lua_checkstack(L, 5))
-            return;
+            return 1;
         base = lua_gettop(L);
         lua_pushcfunction(L, l_traceback);
         lua_pushvalue(L, pg->fn);
         lua_pushnumber(L, (lua_Number)t);
         lua_pushnumber(L, (lua_Number)duration);
-        if (lua_pcall(L, 2, 0, base + 1) != LUA_OK) {
+        if (lua_pcall(L, 2, 1, base + 1) != LUA_OK) {
             lua_replace(L, pg->err);
             pg->failed = 1;
+            stop = 1;                   /* raised after the run */
+        } else {
+            stop = lua_isboolean(L, -1) && !lua_toboolean(L, -1);   /* false: stop */
         }
         lua_settop(L, base);
-        return;
+        return stop;
     }
     if (pg->tty) {
         double now = l_clock();
 
         if (now - pg->start < 0.33 || now - pg->last < 0.1 || t >= duration)
-            return;
+            return 0;
         pg->last = now;
         fprintf(stderr, "\rava.column: t = %.4g of %.4g s (%.0f%%) in %.1f s%s"
                 "\033[K", t, duration, 100 * t / duration, now - pg->start,
@@ -116,6 +119,7 @@ static void l_progress_report(void *ud, double t, double duration)
         fflush(stderr);
         pg->drawn = 1;
     }
+    return 0;
 }
 
 static void l_progress_clear(l_progress *pg)
@@ -559,9 +563,14 @@ int l_column(lua_State *L)
     st = ava_column_run_solve(&p, o->run, &err);
     l_progress_clear(&pg);
     /* A failed callback while the host's flag is up is Ctrl-C landing in
-     * Lua code (the host's hook raised there): an interruption. */
-    if (st == AVA_EINTR || (p.interrupt != NULL && *p.interrupt &&
-                            (st == AVA_ECALLBACK || pg.failed))) {
+     * Lua code (the host's hook raised there): an interruption.  A progress
+     * function that failed on its own stopped the run (the engine stops
+     * when the callback says so): its error is raised. */
+    int ctrl_c = p.interrupt != NULL && *p.interrupt;
+    if (pg.failed && !ctrl_c)
+        return luaL_error(L, "ava.column: the progress function failed: %s",
+                          lua_tostring(L, pg.err));
+    if (st == AVA_EINTR || (ctrl_c && (st == AVA_ECALLBACK || pg.failed))) {
         o->status = "interrupted";
         if (pg.tty && o->run->samples > 0)
             fprintf(stderr, "ava.column: interrupted at t = %.6g s of %.6g s; "
@@ -573,9 +582,6 @@ int l_column(lua_State *L)
         l_column_failure(L, &err, errslot ? lua_tostring(L, errslot) : NULL);
         lua_pushvalue(L, -3);           /* run, nil, message, run */
         nres = 3;
-    } else if (pg.failed) {
-        return luaL_error(L, "ava.column: the progress function failed: %s",
-                          lua_tostring(L, pg.err));
     } else {
         o->status = "done";
         nres = 1;

@@ -451,6 +451,7 @@ static void rke_decay(void)
         p.beta = beta;
         p.initial_rke = Ri;
         p.max_step = dt;
+        p.tolerance = 0.5;   /* loose: the steps are the max_step, not the R error control */
         err[k] = INFINITY;
         if (!(r = column_run(&p)))
             continue;
@@ -692,7 +693,7 @@ typedef struct progress_state {
     int ordered;
 } progress_state;
 
-static void progress_cb(void *ud, double t, double duration)
+static int progress_cb(void *ud, double t, double duration)
 {
     progress_state *ps = ud;
     if (ps->calls > 0 && t < ps->last_t)
@@ -701,6 +702,33 @@ static void progress_cb(void *ud, double t, double duration)
     ps->duration = duration;
     if (++ps->calls == ps->stop_after)
         *ps->flag = 1;
+    return 0;
+}
+
+/* A progress callback that asks to stop by its return value. */
+static int stop_at_third(void *ud, double t, double duration)
+{
+    int *calls = ud;
+    (void)t; (void)duration;
+    return ++*calls == 3;
+}
+
+static void stop_by_progress(const ava_column_params *base)
+{
+    ava_column_params p = *base;
+    ava_error err;
+    int calls = 0;
+    p.progress = stop_at_third;
+    p.progress_userdata = &calls;
+    p.interrupt = NULL;
+    ava_column_run *r = ava_column_alloc(&p, &err);
+    if (!CHECK(r != NULL)) return;
+    CHECK_STATUS(ava_column_run_solve(&p, r, &err), AVA_EINTR, &err);
+    CHECK_MSG_CONTAINS(err.message, "progress");
+    CHECK_INT(r->samples, 3);   /* the third sample was kept, then it stopped */
+    printf("   stopped by the progress callback: %zu samples, the last at t = %g s\n", r->samples,
+           r->series[r->samples - 1].time);
+    ava_column_free(r);
 }
 
 static void interrupt(void)
@@ -714,6 +742,7 @@ static void interrupt(void)
     int st;
 
     printf("7. interrupt\n");
+    stop_by_progress(&p);
     if (!(full = column_run(&p)))
         return;
 
