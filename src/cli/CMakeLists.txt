@@ -3,7 +3,7 @@
 # library already owns the name avashear; the file is still bin/avashear.
 option(AVA_READLINE "Line editing, history and Tab completion in the REPL" ON)
 
-add_executable(avashear_cli avashear.c repl.c)
+add_executable(avashear_cli avashear.c repl.c sandbox.c)
 set_target_properties(avashear_cli PROPERTIES
   OUTPUT_NAME avashear
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

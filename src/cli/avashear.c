@@ -11,6 +11,8 @@
  * - LUA_INIT is not run: a scenario's result must not depend on a user's
  *   Lua setup (and a sandbox, issue 6, must not run it at all);
  * - exit codes: 0 ok, 1 error, 2 bad usage, 130 stopped by Ctrl-C.
+ * --sandbox SCRIPT runs an untrusted script (sandbox.c, docs/sandbox.md),
+ * and every state of the normal host has the global sandbox.run.
  * The hidden option --complete LINE prints the REPL's Tab completions of
  * the end of LINE, after any -e code, so that tests need no terminal. */
 #define _POSIX_C_SOURCE 200809L
@@ -28,6 +30,7 @@
 #include "avashear/avashear.h"
 #include "avashear_lua.h"
 #include "host.h"
+#include "sandbox.h"
 
 /* Exit codes (documented in --help). */
 #define EXIT_SCRIPT_ERROR 1
@@ -171,6 +174,9 @@ struct config {
     int exec;             /* -e or -l given */
     int noenv;            /* -E */
     const char *complete; /* --complete WORD (hidden, for tests) */
+    int sandbox;          /* --sandbox */
+    const char *limit;    /* a sandbox option given, for the message */
+    struct sandbox_options sb;
 };
 
 static void host_usage(FILE *f) {
@@ -186,6 +192,14 @@ static void host_usage(FILE *f) {
         "  -E         ignore LUA_PATH, LUA_CPATH and AVASHEAR_LUA_PATH\n"
         "  -W         turn warnings on\n"
         "  -h         show this help (also --help)\n"
+        "  --sandbox  run an untrusted script: no io, os, package, debug,\n"
+        "             files only below one folder, memory and CPU limits\n"
+        "  --sandbox-dir DIR   the folder it may write (default: the\n"
+        "                      current one, never / or your home)\n"
+        "  --sandbox-read DIR  a folder it may also read (repeatable)\n"
+        "  --max-memory SIZE   Lua heap cap, 256M by default (k, M, G; 0: none)\n"
+        "  --max-seconds S     CPU time limit, 60 by default (0: none)\n"
+        "  --max-instructions N  Lua instruction limit (default: none)\n"
         "  --         stop handling options\n"
         "  -          run stdin as a script and stop handling options\n"
         "In the REPL and in -e code, 'ava' is the avashear module and\n"
@@ -196,11 +210,15 @@ static void host_usage(FILE *f) {
         "  AVASHEAR_LUA_PATH  ';'-separated folders searched first for the\n"
         "                     pure-Lua modules, instead of the built-in ones\n"
         "  LUA_PATH, LUA_CPATH  as in lua5.4\n"
+        "In a normal run the global sandbox.run(code [, options]) runs a\n"
+        "chunk in a sandboxed child, returning true, results... or false,\n"
+        "message as pcall does (see docs/sandbox.md).\n"
         "Ctrl-C stops a running computation: the REPL returns to its prompt,\n"
         "a script stops with an 'interrupted' error; a second Ctrl-C\n"
         "ends the program if the computation does not stop.\n"
         "Exit status: 0 success, 1 error in a script or -e code, 2 bad\n"
-        "usage, 130 interrupted by Ctrl-C.\n");
+        "usage, 130 interrupted by Ctrl-C; in --sandbox, a refusal or a\n"
+        "limit is an error (1).\n");
 }
 
 static int host_badusage(const char *fmt, const char *what) {
@@ -210,6 +228,62 @@ static int host_badusage(const char *fmt, const char *what) {
     return 0;
 }
 
+/* The sandbox options that take a value; returns 0 on bad usage. */
+static int host_sandboxarg(char **argv, int *i, struct config *cfg) {
+    const char *a = argv[*i], *v = argv[*i + 1];
+    struct sandbox_options *o = &cfg->sb;
+    if (v == NULL)
+        return host_badusage("'%s' needs an argument", a);
+    (*i)++;
+    cfg->limit = a;
+    if (strcmp(a, "--sandbox-dir") == 0)
+        o->dir = v;
+    else if (strcmp(a, "--sandbox-read") == 0) {
+        if (o->nread == SANDBOX_MAX_READ)
+            return host_badusage("too many '%s' folders", a);
+        o->read[o->nread++] = v;
+    }
+    else if (strcmp(a, "--max-memory") == 0) {
+        if (!sandbox_parse_size(v, &o->max_memory))
+            return host_badusage("'--max-memory' needs a size such as 256M, "
+                                 "got '%s'", v);
+    }
+    else if (strcmp(a, "--max-seconds") == 0) {
+        if (!sandbox_parse_seconds(v, &o->max_seconds))
+            return host_badusage("'--max-seconds' needs a number of seconds "
+                                 ">= 0, got '%s'", v);
+    }
+    else if (!sandbox_parse_count(v, &o->max_instructions))
+        return host_badusage("'--max-instructions' needs a whole number >= "
+                             "0, got '%s'", v);
+    return 1;
+}
+
+/* Options that are followed by a value (skipped by host_runargs). */
+static int host_takesvalue(const char *a) {
+    return strcmp(a, "--complete") == 0 || strcmp(a, "--sandbox-dir") == 0
+           || strcmp(a, "--sandbox-read") == 0
+           || strcmp(a, "--max-memory") == 0
+           || strcmp(a, "--max-seconds") == 0
+           || strcmp(a, "--max-instructions") == 0;
+}
+
+/* What --sandbox cannot be combined with; returns 0 on bad usage. */
+static int host_checksandbox(const struct config *cfg) {
+    if (!cfg->sandbox) {
+        if (cfg->limit != NULL)
+            return host_badusage("'%s' needs --sandbox", cfg->limit);
+        return 1;
+    }
+    if (cfg->exec || cfg->interactive || cfg->complete != NULL)
+        return host_badusage("%s", "--sandbox runs a script: -e, -l, -i and "
+                             "the REPL are not available in it");
+    if (cfg->script == 0)
+        return host_badusage("%s", "--sandbox needs a script (or - for "
+                             "stdin)");
+    return 1;
+}
+
 /* Reads the options before the script; returns 0 on bad usage. */
 static int host_collectargs(char **argv, struct config *cfg) {
     int i;
@@ -217,16 +291,16 @@ static int host_collectargs(char **argv, struct config *cfg) {
         const char *a = argv[i];
         if (a[0] != '-') { /* not an option: the script */
             cfg->script = i;
-            return 1;
+            return host_checksandbox(cfg);
         }
         if (strcmp(a, "-") == 0) {
             cfg->script = i;
-            return 1;
+            return host_checksandbox(cfg);
         }
         if (strcmp(a, "--") == 0) {
             if (argv[i + 1] != NULL)
                 cfg->script = i + 1;
-            return 1;
+            return host_checksandbox(cfg);
         }
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
             host_usage(stdout);
@@ -245,6 +319,12 @@ static int host_collectargs(char **argv, struct config *cfg) {
                 return host_badusage("'%s' needs an argument", a);
             cfg->complete = argv[++i];
         }
+        else if (strcmp(a, "--sandbox") == 0)
+            cfg->sandbox = 1;
+        else if (host_takesvalue(a)) {
+            if (!host_sandboxarg(argv, &i, cfg))
+                return 0;
+        }
         else if ((a[1] == 'e' || a[1] == 'l') && a[2] == '\0') {
             /* like lua.c, a value starting with '-' is a missing value */
             if (argv[i + 1] == NULL || argv[i + 1][0] == '-')
@@ -257,7 +337,7 @@ static int host_collectargs(char **argv, struct config *cfg) {
         else
             return host_badusage("unrecognized option '%s'", a);
     }
-    return 1;
+    return host_checksandbox(cfg);
 }
 
 /* Runs -e, -l and -W in their order; returns 0 on the first error. */
@@ -271,10 +351,12 @@ static int host_runargs(lua_State *L, char **argv, int n) {
             lua_warning(L, "@on", 0);
             continue;
         }
-        if (strcmp(a, "--complete") == 0) {
+        if (host_takesvalue(a)) {
             i++;
             continue;
         }
+        if (a[0] != '-' || a[1] == '-')
+            continue;
         if (a[1] != 'e' && a[1] != 'l')
             continue;
         value = a[2] != '\0' ? a + 2 : argv[++i];
@@ -357,7 +439,7 @@ static void host_addfolders(luaL_Buffer *b, const char *folders) {
 /* Where require finds the files of lua/avashear: the folders of
  * AVASHEAR_LUA_PATH if set, else the source tree of the build (so a
  * build runs without installing) and then the installed folder. */
-static void host_setpath(lua_State *L, int noenv) {
+void host_setpath(lua_State *L, int noenv) {
     luaL_Buffer b;
     const char *env = noenv ? NULL : getenv("AVASHEAR_LUA_PATH");
     lua_getglobal(L, "package");
@@ -379,9 +461,8 @@ static void host_setpath(lua_State *L, int noenv) {
     lua_pop(L, 1);
 }
 
-/* Everything a new state gets before user code runs.  This is the one
- * place --sandbox (issue 6) will change: fewer libraries, no C loaders, no
- * search paths, a capped allocator in main and a CPU hook. */
+/* Everything a new state gets before user code runs (in a normal run;
+ * sandbox.c sets up the state of --sandbox instead). */
 static void host_openstate(lua_State *L, const struct config *cfg) {
     if (cfg->noenv) { /* package reads this flag to skip LUA_PATH & co */
         lua_pushboolean(L, 1);
@@ -395,6 +476,7 @@ static void host_openstate(lua_State *L, const struct config *cfg) {
     lua_pop(L, 1);
     host_setpath(L, cfg->noenv);
     avashear_lua_set_interrupt(L, &host_interrupted);
+    sandbox_open(L);
 }
 
 /* ------------------------------------------------------------------------
@@ -411,6 +493,14 @@ static int host_main(lua_State *L) {
     luaL_checkversion(L);
     if (cfg->version)
         host_print_version();
+    if (cfg->sandbox) {
+        if (!host_runargs(L, argv, nopts)) /* -W only */
+            lua_pushinteger(L, EXIT_SCRIPT_ERROR);
+        else
+            lua_pushinteger(L, sandbox_script(L, &cfg->sb, argv, argc,
+                                              cfg->script, cfg->noenv));
+        return 1;
+    }
     host_openstate(L, cfg);
     host_createargtable(L, argv, argc, cfg->script);
     lua_gc(L, LUA_GCRESTART);
@@ -439,7 +529,7 @@ static int host_main(lua_State *L) {
 }
 
 int main(int argc, char **argv) {
-    struct config cfg = {0, 0, 0, 0, 0, NULL};
+    struct config cfg;
     lua_State *L;
     int status, code;
     if (argv[0] == NULL) { /* keep argv[0] valid for arg[-n] */
@@ -447,6 +537,8 @@ int main(int argc, char **argv) {
         argc = 1;
         argv = none;
     }
+    memset(&cfg, 0, sizeof cfg);
+    sandbox_options_init(&cfg.sb);
     if (!host_collectargs(argv, &cfg))
         return EXIT_USAGE;
     L = luaL_newstate();

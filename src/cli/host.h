@@ -25,6 +25,10 @@ int host_report(lua_State *L, int status);
 /* Prints "pname: msg" on stderr (pname may be NULL). */
 void host_message(const char *pname, const char *msg);
 
+/* Prepends the folders of the pure-Lua modules to package.path (those of
+ * AVASHEAR_LUA_PATH unless noenv, else the built-in ones). */
+void host_setpath(lua_State *L, int noenv);
+
 /* Defines the globals ava and help and registers the completer; once. */
 void host_interactive_globals(lua_State *L);
 

@@ -28,3 +28,23 @@ foreach(case IN LISTS cli_cases)
   set_tests_properties(cli.${case} PROPERTIES TIMEOUT 120 LABELS cli
     ENVIRONMENT "AVA_TEST_LUA_DIR=${PROJECT_SOURCE_DIR}/lua")
 endforeach()
+
+# Sandbox mode (issue 6): sandbox_test.py, one ctest test per case,
+# sandbox.<case>.  Under AVA_SANITIZE there is no process data limit, so
+# the case that needs it skips that check.
+set(sandbox_test ${CMAKE_CURRENT_SOURCE_DIR}/sandbox_test.py)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${sandbox_test})
+execute_process(COMMAND ${Python3_EXECUTABLE} ${sandbox_test} --list
+                OUTPUT_VARIABLE sandbox_cases OUTPUT_STRIP_TRAILING_WHITESPACE
+                RESULT_VARIABLE sandbox_list_status)
+if(NOT sandbox_list_status EQUAL 0 OR sandbox_cases STREQUAL "")
+  message(FATAL_ERROR "cannot list the cases of ${sandbox_test}")
+endif()
+foreach(case IN LISTS sandbox_cases)
+  add_test(NAME sandbox.${case}
+           COMMAND ${Python3_EXECUTABLE} ${sandbox_test}
+                   $<TARGET_FILE:avashear_cli> ${case})
+  set_tests_properties(sandbox.${case} PROPERTIES TIMEOUT 120
+    LABELS "cli;sandbox"
+    ENVIRONMENT "AVA_TEST_LUA_DIR=${PROJECT_SOURCE_DIR}/lua;AVA_TEST_SANITIZE=${AVA_SANITIZE}")
+endforeach()

@@ -500,6 +500,63 @@ def t_interrupt_engine():
 
 
 # ------------------------------------------------------------------------
+# Nothing lost (issue 6): Ctrl-C never leaves a truncated result or
+# destroys the previous one
+# ------------------------------------------------------------------------
+
+REWRITE = r"""
+local ava = require "avashear"
+local path, how = arg[1], arg[2]
+local a, b = {}, {}
+for i = 1, 20000 do a[i] = { "a", i, i * 0.5 } b[i] = { "b", i, i * 0.25 } end
+local p = { a = %s, b = %s }
+local function write(which)
+  if how == "profile" then return assert(p[which]:write_csv(path)) end
+  return assert(ava.csv.write(path, which == "a" and a or b))
+end
+write("a")
+print("first")
+local n = 0
+while true do n = n + 1 write(n %% 2 == 0 and "a" or "b") end
+""" % (SOLVE.replace("ava.solve{", "ava.solve{ points = 20000, "),
+       SOLVE.replace("ava.solve{", "ava.solve{ points = 20001, "))
+
+
+def t_interrupt_keeps_files():
+    """A script that rewrites one file again and again (ava.csv.write, and
+    p:write_csv), stopped by Ctrl-C at various moments: the file is always
+    one complete version, never a truncated one.  (A Ctrl-C between the
+    temporary file's open and its rename leaves that file behind: hidden,
+    for ava.csv.)"""
+    path = script("rewrite.lua", REWRITE)
+    for how, rows, tag in (("csv", 20000, ("a", "b")),
+                           ("profile", None, None)):
+        target = os.path.join(TMP, how + ".csv")
+        for delay in (0.05, 0.2, 0.4, 0.7):
+            rc, out, err = interrupt([path, target, how], wait_for="first",
+                                     delay=delay)
+            check(rc == 130 and err.startswith("avashear: interrupted!\n"),
+                  "%s, %.2f s: exit code %d" % (how, delay, rc), err)
+            with open(target) as f:
+                lines = f.read().splitlines()
+            if how == "csv":
+                kinds = {line.split(",")[0] for line in lines}
+                check(len(lines) == rows and len(kinds) == 1
+                      and kinds <= set(tag), "%s, %.2f s: a complete version"
+                      % (how, delay), len(lines), kinds)
+            else:  # a header and 20000 or 20001 rows, all with every field
+                width = len(lines[0].split(","))
+                check(len(lines) in (20001, 20002) and all(
+                    len(line.split(",")) == width for line in lines),
+                    "%s, %.2f s: a complete version" % (how, delay),
+                    len(lines))
+        if how == "csv":
+            left = [n for n in os.listdir(TMP) if ".tmp" in n]
+            check(all(n.startswith(".") for n in left),
+                  "csv: a temporary file left behind is hidden", left)
+
+
+# ------------------------------------------------------------------------
 # The REPL on a terminal (a pseudo-terminal): readline, Tab, Ctrl-C
 # ------------------------------------------------------------------------
 
