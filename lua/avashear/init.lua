@@ -367,20 +367,9 @@ function Profile:write_csv(path)
   end
   lines[#lines + 1] = ""
 
-  local tmp = ("%s.tmp-%s"):format(path, tostring(lines):match("0x(%x+)") or os.time())
-  local f, err = io.open(tmp, "w")
-  if not f then return nil, "Profile:write_csv: " .. err end
-  local ok, werr = f:write(table.concat(lines, "\n"))
-  local closed, cerr = f:close()
-  if not ok or not closed then
-    os.remove(tmp)
-    return nil, "Profile:write_csv: " .. tostring(werr or cerr)
-  end
-  local renamed, rerr = os.rename(tmp, path)
-  if not renamed then
-    os.remove(tmp)
-    return nil, "Profile:write_csv: " .. rerr
-  end
+  -- the kit's one atomic writer: a hidden temp file beside path, renamed
+  local ok, err = require("avashear.csv").write_text(path, table.concat(lines, "\n"))
+  if not ok then return nil, "Profile:write_csv: " .. tostring(err) end
   return true
 end
 

@@ -317,8 +317,12 @@ function sweep.run(opts)
   local points = sweep.points(over, order)
   local rows = setmetatable({ over = over, order = order, total = #points,
                               title = opts.title }, Rows)
-  local err = run_serial(points, run, rows, opts)
+  -- The rows fill in place and are reachable from the start, and the whole
+  -- run is protected: Ctrl-C can land between two runs, outside run's own
+  -- pcall, and the finished rows must survive it.
   sweep.last = rows
+  local protected, err = pcall(run_serial, points, run, rows, opts)
+  if not protected and not is_interrupt(err) then error(err, 0) end
   if err ~= nil then
     rows.interrupted = is_interrupt(err) or nil
     rows.complete = false

@@ -328,7 +328,11 @@ print(math.type(collectgarbage("count")), collectgarbage(), collectgarbage("coll
 # Files: only below the allowed folder
 # ------------------------------------------------------------------------
 
-TMP_SUFFIX = r"\.tmp-[0-9a-f]+"
+def hidden_tmp(path):
+    """The pattern of the kit's temporary file for path (avashear.csv's
+    atomic writer): a hidden file beside it, renamed into place."""
+    head, tail = os.path.split(path)
+    return re.escape((head + "/" if head else "") + "." + tail + ".") + r"\d+-\d+\.tmp"
 
 
 def t_write_outside():
@@ -348,23 +352,23 @@ print(ava.csv.read("inside.csv") ~= nil)
 """.replace("OUTSIDE", lua_string(OUTSIDE))
     outside = "outside the allowed folder " + ALLOWED
     lines_ok(code, [
-        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write "
-                             "'/etc/passwd") + TMP_SUFFIX
+        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '")
+                   + hidden_tmp("/etc/passwd")
                    + re.escape("': " + outside)),
-        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '"
-                             + OUTSIDE + "/secret.txt") + TMP_SUFFIX
+        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '")
+                   + hidden_tmp(OUTSIDE + "/secret.txt")
                    + re.escape("': " + outside)),
-        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write "
-                             "'../x.csv") + TMP_SUFFIX
+        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '")
+                   + hidden_tmp("../x.csv")
                    + re.escape("': '..' is not allowed")),
-        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write "
-                             "'sub/../../x.csv") + TMP_SUFFIX
+        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '")
+                   + hidden_tmp("sub/../../x.csv")
                    + re.escape("': '..' is not allowed")),
         re.compile(re.escape("nil\tsandbox: cannot write '" + OUTSIDE
-                             + "/.t.csv.") + r"\d+-1\.tmp"
+                             + "/.t.csv.") + r"\d+-\d+\.tmp"
                    + re.escape("': " + outside)),
         re.compile(re.escape("nil\tsandbox: cannot write "
-                             "'/tmp/.avashear-escape.txt.") + r"\d+-2\.tmp"
+                             "'/tmp/.avashear-escape.txt.") + r"\d+-\d+\.tmp"
                    + re.escape("': " + outside)),
         "nil\tsandbox: cannot read '/etc/passwd': " + outside,
         "nil\tsandbox: cannot read '%s/secret.txt': %s" % (OUTSIDE, outside),
@@ -394,16 +398,16 @@ print(pcall(os.execute, "mkdir -p 'link/sub'"))
 print(pcall(os.execute, "mkdir -p 'real/deep'"))
 """.replace("ALLOWED", lua_string(ALLOWED))
     lines_ok(code, [
-        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write "
-                             "'link/x.csv") + TMP_SUFFIX
+        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '")
+                   + hidden_tmp("link/x.csv")
                    + re.escape("': 'link' is a symbolic link")),
         "nil\tProfile:write_csv: sandbox: cannot rename to 'final.csv': "
         "'final.csv' is a symbolic link",
-        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write "
-                             "'real/deep/x.csv") + TMP_SUFFIX
+        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '")
+                   + hidden_tmp("real/deep/x.csv")
                    + re.escape("': 'real/deep' is a symbolic link")),
-        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '"
-                             + ALLOWED + "/link/x.csv") + TMP_SUFFIX
+        re.compile(re.escape("nil\tProfile:write_csv: sandbox: cannot write '")
+                   + hidden_tmp(ALLOWED + "/link/x.csv")
                    + re.escape("': '" + ALLOWED + "/link' is a symbolic "
                                "link")),
         "nil\tsandbox: cannot read 'link/secret.txt': 'link' is a symbolic "
@@ -423,8 +427,9 @@ print(pcall(os.execute, "mkdir -p 'real/deep'"))
 
 
 def t_string_metatable():
-    """getmetatable("").__index tampering: the string methods the modules
-    call can be replaced, but every file still goes through the check."""
+    """getmetatable("").__index tampering: the string methods a script sees
+    can be replaced, but the modules' writer captured its own, and every
+    file still goes through the check."""
     code = PROFILE + r"""
 local mt = getmetatable("")
 local methods = mt.__index
@@ -440,9 +445,8 @@ print(("x"):rep(3))
 """.replace("EVIL", lua_string(OUTSIDE + "/evil.csv"))
     outside = "outside the allowed folder " + ALLOWED
     lines_ok(code, [
-        "nil\tProfile:write_csv: sandbox: cannot write '%s/evil.csv': %s"
-        % (OUTSIDE, outside),
-        "true",  # csv.lua took string.format when it loaded
+        "true",  # both writers took string.format when csv.lua loaded
+        "true",
         "xxx"], cwd=ALLOWED)
     outside_untouched()
 
@@ -581,7 +585,7 @@ def t_read_folder():
             "print(csv.read('/etc/passwd'))\n") % lua_string(
                 os.path.join(data, "x.csv"))
     lines_ok(code, [re.compile(re.escape("nil\tsandbox: cannot write '%s/.x.csv."
-                                         % data) + r"\d+-1\.tmp"
+                                         % data) + r"\d+-\d+\.tmp"
                                + re.escape("': outside the allowed folder "
                                            + ALLOWED)),
                     "nil\tsandbox: cannot read '/etc/passwd': outside the "
