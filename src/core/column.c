@@ -265,8 +265,16 @@ static int graph_point(col *c, size_t i, double xi)
             if ((st = resolvent_residual(&k, lo, &flo)) || (st = resolvent_residual(&k, hi, &fhi)))
                 return st;
             if (flo > 0) flo = 0;                  /* rounding at the plateau's top */
-            st = ava__brent(resolvent_residual, &k, lo, hi, flo, fhi, 4 * DBL_EPSILON * hi, &S);
-            if (st && st != AVA_ENOCONV) return st;
+            if (!(hi > lo) || fhi <= 0) {
+                S = fmax(hi, lo);                  /* the bracket collapsed to rounding */
+            } else {
+                st = ava__brent(resolvent_residual, &k, lo, hi, flo, fhi, 4 * DBL_EPSILON * hi, &S);
+                if (st && st != AVA_ENOCONV)
+                    return st == AVA_ENOROOT
+                               ? ava_error_set(c->err, st, WHO ": the law's graph cannot be followed at "
+                                               "S = %g Pa in cell %zu (not monotone?)", a, j + 1)
+                               : st;
+            }
             if ((st = law_rate(c, j, S, &g))) return st;
             double d = 1e-7 * (S + 1e-3 * c->rgc * c->h);
             if ((st = law_rate(c, j, S + d, &g2))) return st;
@@ -637,6 +645,12 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
     for (size_t j = 0; j < M; j++) c.R[j] = p->initial_rke ? p->initial_rke[j] : 0;
     for (size_t j = 0; j < M; j++) c.gdot[j] = (c.u[j + 1] - c.u[j]) / c.dz;
     if ((st = prepare_yield(&c)) || (st = initial_stress(&c))) goto out;
+    if (!isfinite(c.rgs * c.h) || !isfinite(c.rgc * c.h)) {
+        st = ava_error_set(err, AVA_EINVAL,
+                           WHO ": the stresses leave the range of double precision (rho g h = %g Pa): "
+                           "density, gravity or height is too extreme", c.rgc * c.h);
+        goto out;
+    }
     for (size_t j = 0; j < M; j++) c.rigid[j] = c.G[c.basal + j] == 0 && c.gdot[j] == 0;
     c.E0 = energy(&c);
 
@@ -705,6 +719,13 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
         if (c.basal && c.G[0] == 0) c.u[0] = 0;
         for (size_t j = 0; j < M; j++)
             if (c.G[c.basal + j] == 0) c.u[j + 1] = c.u[j];
+        for (size_t j = 0; j <= M; j++)
+            if (!isfinite(c.u[j])) {
+                st = ava_error_set(err, AVA_EINVAL,
+                                   WHO ": the velocity leaves the range of double precision at t = %g s "
+                                   "(u = %g m/s at node %zu): some parameter is too extreme", t, c.u[j], j + 1);
+                goto out;
+            }
         /* Local error of backward Euler ~ dt^2 u''/2, from two increments. */
         double vscale = 1e-3, e = 0;
         for (size_t j = 0; j <= M; j++) {

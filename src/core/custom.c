@@ -78,8 +78,9 @@ static int custom_shear_rate(const void *vp, double S, double N, double R,
         if ((st = residual(&k, hi, &fhi))) return st;
     }
     st = ava__brent(residual, &k, lo, hi, flo, fhi, 1e-15 * hi, &g);
-    if (st == AVA_ENOCONV)
-        return ava_error_set(err, st, WHO ": inversion did not converge at S = %g Pa", S);
+    if (st == AVA_ENOCONV || st == AVA_ENOROOT)
+        return ava_error_set(err, st, WHO ": inversion %s at S = %g Pa (is the law non-decreasing?)",
+                             st == AVA_ENOCONV ? "did not converge" : "lost its bracket", S);
     if (st) return st;
     out->shear_rate = g;
     if (g > 0) out->state = AVA_STATE_SHEARED;

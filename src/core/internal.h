@@ -15,6 +15,10 @@ int ava__check_positive(const char *who, const char *name, double v,
                         const char *unit, ava_error *err);
 int ava__check_nonnegative(const char *who, const char *name, double v,
                            const char *unit, ava_error *err);
+/* v within [1e-12, 1e12] (after a positivity check): magnitudes whose
+ * products stay far from double's limits. */
+int ava__check_span(const char *who, const char *name, double v, const char *unit,
+                    ava_error *err);
 int ava__check_range_open(const char *who, const char *name, double v,
                           double lo, double hi, const char *unit,
                           ava_error *err);   /* lo < v < hi */

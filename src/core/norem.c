@@ -257,8 +257,8 @@ static void norem_split(const void *vp, double S, double N, double R,
     double alpha = isnan(p->alpha) ? 0 : p->alpha;
     double beta = isnan(p->beta) ? ava_norem_production_decay(p) : p->beta;
     double Y = yield_stress(p, N), g = loc->shear_rate;
-    out->viscous = (1 - alpha) * (S - Y) * g;
-    out->yield = (1 - alpha) * Y * g;
+    out->viscous = g > 0 ? (1 - alpha) * (S - Y) * g : 0;   /* rigid: no work, even if Y = inf */
+    out->yield = g > 0 ? (1 - alpha) * Y * g : 0;
     out->random = beta * R;
 }
 

@@ -31,6 +31,12 @@ int ava_slope_check(const ava_slope *s, ava_error *err)
         (st = ava__check_positive("slope", "density", s->density, "kg/m^3", err)) ||
         (st = ava__check_positive("slope", "gravity", s->gravity, "m/s^2", err)))
         return st;
+    /* Positive is not enough: stresses rho g h and velocities must stay
+     * far from double's overflow and underflow (found by fuzzing). */
+    if ((st = ava__check_span("slope", "height", s->height, "m", err)) ||
+        (st = ava__check_span("slope", "density", s->density, "kg/m^3", err)) ||
+        (st = ava__check_span("slope", "gravity", s->gravity, "m/s^2", err)))
+        return st;
     return AVA_OK;
 }
 
@@ -471,6 +477,13 @@ int ava__integrate(const ava__flow *f, ava__eval_fn eval, void *ctx,
     }
 
     double mean = I.int_u / h;
+    if (!isfinite(mean) || !isfinite(I.u) || !isfinite(I.int_Sg) || !isfinite(I.int_R)) {
+        /* positive, finite parameters whose products leave double range */
+        return ava_error_set(err, AVA_EINVAL,
+                             "solve: the profile leaves the range of double precision (U_m = %g m/s, "
+                             "u(h) = %g m/s, dissipation = %g W/m^2): some parameter is too extreme",
+                             mean, I.u, I.int_Sg);
+    }
     out->points = n;
     out->mean_velocity = mean;
     out->surface_velocity = out->u[n - 1];

@@ -68,8 +68,9 @@ int ava__balance_generic(const ava_rheology_type *type, const void *params,
     }
     double R;
     st = ava__brent(balance_residual, &c, lo, hi, flo, fhi, 1e-14 * hi, &R);
-    if (st == AVA_ENOCONV)
-        return ava_error_set(err, st, "rke balance: root find did not converge at S = %g Pa", S);
+    if (st == AVA_ENOCONV || st == AVA_ENOROOT)
+        return ava_error_set(err, st, "rke balance: the root find %s at S = %g Pa",
+                             st == AVA_ENOCONV ? "did not converge" : "lost its bracket", S);
     if (st) return st;
     roots[0] = R;
     *nroots = 1;

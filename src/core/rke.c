@@ -13,6 +13,8 @@ int ava_rke_check(const ava_rke *rke, ava_error *err)
 int ava_rke_describe(const ava_rke *rke, char *buf, size_t size)
 {
     if (!rke || !rke->type) return snprintf(buf, size, "no random kinetic energy: R = 0");
+    if (!rke->params && rke->type->params_size)
+        return snprintf(buf, size, "rke %s without parameters", rke->type->name);
     return rke->type->describe(rke->params, buf, size);
 }
 
@@ -235,6 +237,8 @@ static size_t table_breakpoints(const void *vp, double h, double *z, size_t max)
 static int table_describe(const void *vp, char *buf, size_t size)
 {
     const ava_rke_table_params *p = vp;
+    if (p->n < 1 || !p->z || !p->value)
+        return snprintf(buf, size, "tabulated random kinetic energy with no points");
     return snprintf(buf, size,
                     "tabulated random kinetic energy, piecewise linear through %zu points "
                     "from z = %g m (R = %g J/m^3) to z = %g m (R = %g J/m^3)",

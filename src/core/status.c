@@ -68,6 +68,14 @@ int ava__check_nonnegative(const char *who, const char *name, double v,
                          shown(v), sp(unit), unit, sp(unit), unit);
 }
 
+int ava__check_span(const char *who, const char *name, double v, const char *unit,
+                    ava_error *err)
+{
+    if (v >= 1e-12 && v <= 1e12) return AVA_OK;
+    return ava_error_set(err, AVA_EINVAL, "%s: %s = %g%s%s is outside [1e-12, 1e+12]%s%s",
+                         who, name, shown(v), sp(unit), unit, sp(unit), unit);
+}
+
 int ava__check_range_open(const char *who, const char *name, double v,
                           double lo, double hi, const char *unit,
                           ava_error *err)
