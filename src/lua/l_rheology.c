@@ -174,24 +174,16 @@ static int l_rheology_custom(lua_State *L)
 
 /* ---- methods ------------------------------------------------------------ */
 
+static int describe(const void *r, char *buf, size_t size)
+{
+    return ava_rheology_describe(r, buf, size);
+}
+
 static int l_rheology_tostring(lua_State *L)
 {
     const l_rheology *o = luaL_checkudata(L, 1, L_RHEOLOGY);
-    char small[512];
-    int n = ava_rheology_describe(&o->r, small, sizeof small);
 
-    if (n < 0)
-        n = 0;
-    if ((size_t)n < sizeof small)
-        lua_pushlstring(L, small, (size_t)n);
-    else {
-        luaL_Buffer b;
-        char *s = luaL_buffinitsize(L, &b, (size_t)n + 1);
-
-        ava_rheology_describe(&o->r, s, (size_t)n + 1);
-        luaL_pushresultsize(&b, (size_t)n);
-    }
-    return 1;
+    return l_push_description(L, describe, &o->r);
 }
 
 const luaL_Reg l_rheology_funcs[] = {

@@ -291,24 +291,16 @@ static int l_rke_diffusive(lua_State *L)
 
 /* ---- methods ------------------------------------------------------------ */
 
+static int describe(const void *rke, char *buf, size_t size)
+{
+    return ava_rke_describe(rke, buf, size);
+}
+
 static int l_rke_tostring(lua_State *L)
 {
     const l_rke *o = luaL_checkudata(L, 1, L_RKE);
-    char small[512];
-    int n = ava_rke_describe(&o->rke, small, sizeof small);
 
-    if (n < 0)
-        n = 0;
-    if ((size_t)n < sizeof small)
-        lua_pushlstring(L, small, (size_t)n);
-    else {
-        luaL_Buffer b;
-        char *s = luaL_buffinitsize(L, &b, (size_t)n + 1);
-
-        ava_rke_describe(&o->rke, s, (size_t)n + 1);
-        luaL_pushresultsize(&b, (size_t)n);
-    }
-    return 1;
+    return l_push_description(L, describe, &o->rke);
 }
 
 const luaL_Reg l_rke_funcs[] = {

@@ -357,3 +357,22 @@ int l_failure(lua_State *L, const char *fname, const char *ctx,
         return luaL_error(L, "%s: %s", fname, msg);
     }
 }
+
+int l_push_description(lua_State *L, l_describe_fn fn, const void *obj)
+{
+    char small[512];
+    int n = fn(obj, small, sizeof small);
+
+    if (n < 0)
+        n = 0;
+    if ((size_t)n < sizeof small)
+        lua_pushlstring(L, small, (size_t)n);
+    else {                      /* longer than the stack buffer: write again */
+        luaL_Buffer b;
+        char *s = luaL_buffinitsize(L, &b, (size_t)n + 1);
+
+        fn(obj, s, (size_t)n + 1);
+        luaL_pushresultsize(&b, (size_t)n);
+    }
+    return 1;
+}

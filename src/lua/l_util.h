@@ -159,4 +159,9 @@ volatile const int *l_interrupt(lua_State *L);
 int l_failure(lua_State *L, const char *fname, const char *ctx,
               const ava_error *err, const char *detail);
 
+/* Pushes what an engine describe function writes for obj (any length):
+ * the __tostring of the types that carry a formula. */
+typedef int (*l_describe_fn)(const void *obj, char *buf, size_t size);
+int l_push_description(lua_State *L, l_describe_fn fn, const void *obj);
+
 #endif
