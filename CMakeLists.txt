@@ -44,6 +44,11 @@ if(AVA_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+option(AVA_BENCH "Build the benchmark programs of tests/bench (scripts/bench.sh)" OFF)
+if(AVA_BENCH)
+  add_subdirectory(tests/bench)
+endif()
+
 install(DIRECTORY include/avashear DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY lua/avashear DESTINATION ${AVA_LUA_LMOD_DIR})
 configure_file(avashear.pc.in avashear.pc @ONLY)

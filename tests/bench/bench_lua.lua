@@ -1,0 +1,103 @@
+-- bench_lua.lua: the Lua side of the profile benchmark, as a user writes it.
+--
+--   avashear tests/bench/bench_lua.lua MODE SETS OUT
+--
+-- MODE:
+--   solve      a plain loop: for every set, build the slope, the law and the
+--              R assumption, call ava.solve, keep p.mean_velocity
+--   sweep      the same through ava.sweep{ over = { i = 1..n }, run = ... }
+--              (the sets are not a grid, so the sweep runs over their index),
+--              keep_profiles = false
+--   construct  the loop without ava.solve: what building the three objects
+--              from option tables costs (a diagnostic of the binding)
+--   prebuilt   the objects of every set built first (not timed), then the
+--              loop of ava.solve alone: what one call costs beyond the C API
+--              (a diagnostic of the binding)
+--
+-- Prints one JSON line (CPU seconds from os.clock, the clock of the C and
+-- Python benchmarks too) and writes U_m, one a line, to OUT.
+-- The loop is warmed up on the first sets before it is timed.
+local ava = require "avashear"
+
+local mode, sets_path, out_path = arg[1], arg[2], arg[3]
+assert(mode and sets_path and out_path, "usage: bench_lua.lua MODE SETS OUT")
+
+local sets = {}
+do
+  local f = assert(io.open(sets_path))
+  f:read("l")                                       -- header
+  for line in f:lines() do
+    local a, h, b, q, rm, z0 = line:match(
+      "([^,]+),([^,]+),([^,]+),([^,]+),([^,]+),([^,]+)")
+    sets[#sets + 1] = { angle = tonumber(a), height = tonumber(h),
+                        friction = tonumber(b), production_decay = tonumber(q),
+                        mean_rke = tonumber(rm), depth = tonumber(z0) }
+  end
+  f:close()
+end
+local n = #sets
+
+local function solve_one(s)
+  return ava.solve{
+    slope = ava.slope{ angle = s.angle, height = s.height,
+                       density = 350, gravity = 9.81 },
+    rheology = ava.buser_bartelt{ friction = s.friction,
+                                  production_decay = s.production_decay },
+    rke = ava.rke.exponential{ mean = s.mean_rke, depth = s.depth },
+  }
+end
+
+local function construct_one(s)
+  local slope = ava.slope{ angle = s.angle, height = s.height,
+                           density = 350, gravity = 9.81 }
+  local law = ava.buser_bartelt{ friction = s.friction,
+                                 production_decay = s.production_decay }
+  local rke = ava.rke.exponential{ mean = s.mean_rke, depth = s.depth }
+  return slope, law, rke
+end
+
+local um = {}
+local run
+if mode == "solve" then
+  run = function(first, last)
+    for i = first, last do um[i] = solve_one(sets[i]).mean_velocity end
+  end
+elseif mode == "sweep" then
+  run = function(first, last)
+    local index = {}
+    for i = first, last do index[#index + 1] = i end
+    local rows = ava.sweep{
+      over = { i = index },
+      run = function(v) return solve_one(sets[v.i]) end,
+      keep_profiles = false,
+    }
+    for k, row in ipairs(rows) do um[first + k - 1] = row.mean_velocity end
+  end
+elseif mode == "prebuilt" then
+  local built = {}
+  for i = 1, n do built[i] = { construct_one(sets[i]) } end
+  run = function(first, last)
+    for i = first, last do
+      local o = built[i]
+      um[i] = ava.solve{ slope = o[1], rheology = o[2], rke = o[3] }.mean_velocity
+    end
+  end
+elseif mode == "construct" then
+  run = function(first, last)
+    for i = first, last do construct_one(sets[i]); um[i] = 0 end
+  end
+else
+  error("unknown mode " .. tostring(mode))
+end
+
+run(1, math.min(n, 500))                           -- warm-up
+collectgarbage()
+local t0 = os.clock()
+run(1, n)
+local t = os.clock() - t0
+
+local f = assert(io.open(out_path, "w"))
+for i = 1, n do f:write(string.format("%.17g\n", um[i])) end
+f:close()
+print(string.format('{"mode": "lua", "lua_mode": "%s", "sets": %d, "seconds": %.9g, "lua": "%s"}',
+                    mode, n, t, _VERSION))
