@@ -1,5 +1,6 @@
 #!/bin/sh
-# Install, from Debian 12 packages, what avashear needs to build, test and plot.
+# Install, from Debian 12 packages, what avashear needs to build, test and plot
+# (and with --dev, the sanitizer, valgrind and fuzzing tools).
 # Idempotent: packages already present are left alone, and apt is only called
 # when something is missing.  Run as root, or with sudo available.
 set -eu
@@ -9,6 +10,17 @@ set -eu
 # and python3 (standard library only) to drive the host program.
 PACKAGES="build-essential cmake pkg-config libgsl-dev liblua5.4-dev lua5.4 \
 libreadline-dev gnuplot-nox python3"
+
+# --dev, for the reliability tools (scripts/sanitize.sh, valgrind.sh,
+# fuzz.sh): clang with its sanitizer runtimes and libFuzzer, and valgrind.
+# gcc's own sanitizer runtimes come with build-essential.
+DEV_PACKAGES="clang libclang-rt-14-dev valgrind"
+for arg in "$@"; do
+    case "$arg" in
+        --dev) PACKAGES="$PACKAGES $DEV_PACKAGES" ;;
+        *) echo "usage: $0 [--dev]" >&2; exit 2 ;;
+    esac
+done
 
 missing=""
 for p in $PACKAGES; do
