@@ -222,9 +222,17 @@ static void *sb_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
 /* The engine allocates its arrays with malloc, outside the Lua heap: the
  * process data limit catches them (not under AddressSanitizer, whose
  * shadow memory would count). */
+#if defined(__SANITIZE_ADDRESS__)
+#define SB_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)   /* clang spells it this way */
+#define SB_ASAN 1
+#endif
+#endif
+
 static void sb_limit_data(size_t cap)
 {
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(SB_ASAN)
     (void)cap;
 #else
     unsigned long size, resident, shared, text, lib, data;
