@@ -138,6 +138,10 @@ static l_profile *l_profile_push(lua_State *L, size_t capacity, int inputs,
     if ((o->p = ava_profile_alloc(capacity)) == NULL)
         luaL_error(L, "%s: not enough memory for %I points", fname,
                    (lua_Integer)capacity);
+    /* The arrays (57 bytes a point) live outside the Lua heap, where the
+     * collector cannot see them: a loop of solves would let them pile up
+     * (31 MB at 10^4 profiles).  Advance the collector by their size. */
+    lua_gc(L, LUA_GCSTEP, (int)(capacity * (7 * sizeof(double) + 1) / 1024 + 1));
     return o;
 }
 
