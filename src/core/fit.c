@@ -75,9 +75,10 @@ static double to_x(const model *M, int k, double t)
     int p = M->opt->free[k];
     double lo = M->opt->lower[p], hi = M->opt->upper[p];
     int has_lo = isfinite(lo), has_hi = isfinite(hi);
-    if (has_lo && has_hi) return lo + (hi - lo) / (1 + exp(-t));
-    if (has_lo) return lo + exp(t);
-    if (has_hi) return hi - exp(t);
+    /* clamped: rounding must not land a value an ulp past its bound */
+    if (has_lo && has_hi) return fmin(fmax(lo + (hi - lo) / (1 + exp(-t)), lo), hi);
+    if (has_lo) return fmax(lo + exp(t), lo);
+    if (has_hi) return fmin(hi - exp(t), hi);
     return t;
 }
 
