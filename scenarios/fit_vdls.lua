@@ -66,15 +66,7 @@ local options = {
   seed = 20161003,                      -- seed of the noise
   data = root .. "data/vdls_table1.csv",
 }
-for _, word in ipairs{ ... } do
-  local key, value = word:gsub("^%-%-", ""):match("^([%w_]+)=(.*)$")
-  if not key or options[key] == nil then
-    error(format("fit_vdls: unknown argument '%s' (use out=, files=, angle=, "
-                 .. "sensors=, noise=, seed=, data=)", word), 0)
-  end
-  options[key] = type(options[key]) == "number" and
-                 assert(tonumber(value), key .. " must be a number") or value
-end
+options = ava.scenario.options("fit_vdls", options, ...)
 options.sensors = assert(math.tointeger(options.sensors), "sensors must be an integer")
 options.seed = assert(math.tointeger(options.seed), "seed must be an integer")
 

@@ -43,16 +43,7 @@ local root = here:match("^(.*/)scenarios/$")
              or (here == "scenarios/" and "") or (here .. "../")
 local options = { out = "out", angle = 18, height = 2.4, plot = "yes",
                   points = 401, data = root .. "data/vdls_table1.csv" }
-for _, word in ipairs{ ... } do
-  local key, value = word:gsub("^%-%-", ""):match("^([%w_]+)=(.*)$")
-  if not key or options[key] == nil then
-    error(format("front_to_tail: unknown argument '%s' (use out=, angle=, "
-                 .. "height=, plot=, points=, data=)", word), 0)
-  end
-  options[key] = type(options[key]) == "number" and
-                 assert(tonumber(value), key .. " must be a number") or value
-end
-options.points = math.tointeger(options.points) or options.points
+options = ava.scenario.options("front_to_tail", options, ...)
 
 local B0, RB = 0.32, 10e3           -- eq. 52: b0 [-], R_b [J/m^3]
 local Z0_RATIO, Z0_RATE = 0.52, 0.05 -- Fig. 9: z0/h = 0.52 exp(-0.05 t), [1/s]

@@ -62,16 +62,7 @@ local root = here:match("^(.*/)scenarios/$")
              or (here == "scenarios/" and "") or (here .. "../")
 local options = { out = "out", plot = "yes", cells = 100, duration = 60,
                   data = root .. "data/vdls_table1.csv" }
-for _, word in ipairs{ ... } do
-  local key, value = word:gsub("^%-%-", ""):match("^([%w_]+)=(.*)$")
-  if not key or options[key] == nil then
-    error(format("front_to_tail_dynamic: unknown argument '%s' (use out=, "
-                 .. "plot=, cells=, duration=, data=)", word), 0)
-  end
-  options[key] = type(options[key]) == "number" and
-                 assert(tonumber(value), key .. " must be a number") or value
-end
-options.cells = math.tointeger(options.cells) or options.cells
+options = ava.scenario.options("front_to_tail_dynamic", options, ...)
 
 local VISCOSITY, DENSITY, GRAVITY = 200, 350, 9.81
 local MAX_STEP = 0.02                 -- [s], see the note on step control

@@ -48,16 +48,7 @@ local root = here:match("^(.*/)scenarios/$")
              or (here == "scenarios/" and "") or (here .. "../")
 local options = { points = 401, data = root .. "data/vdls_table1.csv",
                   out = "out" }      -- out: accepted for symmetry, unused
-for _, word in ipairs{ ... } do
-  local key, value = word:gsub("^%-%-", ""):match("^([%w_]+)=(.*)$")
-  if not key or options[key] == nil then
-    error(format("profile_factors: unknown argument '%s' (use points=, "
-                 .. "data=)", word), 0)
-  end
-  options[key] = type(options[key]) == "number" and
-                 assert(tonumber(value), key .. " must be a number") or value
-end
-options.points = math.tointeger(options.points) or options.points
+options = ava.scenario.options("profile_factors", options, ...)
 
 -- The constants of the closures, and the profiles they belong to.
 local NEWTONIAN = { surface = 3 / 2, shear = 3, momentum = 6 / 5 }

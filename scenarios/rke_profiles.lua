@@ -40,16 +40,7 @@ local ava = require "avashear"
 local format = string.format
 
 local options = { out = "out", plot = "yes", points = 401 }
-for _, word in ipairs{ ... } do
-  local key, value = word:gsub("^%-%-", ""):match("^([%w_]+)=(.*)$")
-  if not key or options[key] == nil then
-    error(format("rke_profiles: unknown argument '%s' (use out=, plot=, "
-                 .. "points=)", word), 0)
-  end
-  options[key] = type(options[key]) == "number" and
-                 assert(tonumber(value), key .. " must be a number") or value
-end
-options.points = math.tointeger(options.points) or options.points
+options = ava.scenario.options("rke_profiles", options, ...)
 
 local ANGLE, HEIGHT = 25, 1.0               -- [deg], [m]
 local MEAN_RKE = 300                        -- R_m of every prescribed R [J/m^3]

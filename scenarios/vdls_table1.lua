@@ -59,16 +59,7 @@ local options = {
   plot = "yes",                               -- yes | no | text (also REPL)
   data = root .. "data/vdls_table1.csv",      -- the paper's Table 1
 }
-for _, word in ipairs{ ... } do
-  local key, value = word:gsub("^%-%-", ""):match("^([%w_]+)=(.*)$")
-  if not key or options[key] == nil then
-    error(format("vdls_table1: unknown argument '%s' (use out=, angle=, "
-                 .. "points=, plot=, data=)", word), 0)
-  end
-  options[key] = type(options[key]) == "number" and
-                 assert(tonumber(value), key .. " must be a number") or value
-end
-options.points = math.tointeger(options.points) or options.points
+options = ava.scenario.options("vdls_table1", options, ...)
 
 ---------------------------------------------------------------------------
 -- The table.

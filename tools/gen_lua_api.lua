@@ -114,5 +114,8 @@ These live in `lua/avashear/` and take the objects above.
   `rows, info` or `nil, "PATH:LINE: reason"`; `ava.csv.write(path, rows,
   {columns =, comments =, format =})` writes through a temporary file and a
   rename, so an interrupted write never leaves a truncated file.
+- `ava.scenario.options(name, defaults, ...)`: a scenario's `key=value`
+  arguments read into a copy of `defaults` (numbers checked, integers kept
+  integers); an unknown key is refused with the list of valid ones.
 ]])
 io.write(table.concat(out, "\n"), "\n")

@@ -431,6 +431,7 @@ package.loaded["avashear"] = ava
 ava.csv = require "avashear.csv"
 ava.compare = require "avashear.compare"
 ava.sweep = require "avashear.sweep"
+ava.scenario = require "avashear.scenario"
 ava.plot = require "avashear.plot"
 ava.fit = require("avashear.fit").fit
 ava.column = require("avashear.column").column

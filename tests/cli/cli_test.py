@@ -360,8 +360,8 @@ def t_help_fixture():
     rc, out, err = run(stdin="help()\n", environ=fixture_env())
     check(out.startswith('avashear (help "name" or help(ava.name) shows '
                          'one):\n'), "help() title", out)
-    check(out.endswith("\n  Object:with          A changed copy.\n"
-                       "  Profile              A solved profile.\n"),
+    check(out.endswith("\n  Object:with           A changed copy.\n"
+                       "  Profile               A solved profile.\n"),
           "types and methods come last", out)
     check(re.search(r"\n  ava\.solve +Steady profile u\(z\)\.\n", out) and
           re.search(r"\n  ava\.rke\.exponential +R\(z\) = R0", out),

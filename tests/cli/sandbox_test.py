@@ -573,12 +573,12 @@ def t_read_folder():
     rc, out, err = run("--sandbox", "--sandbox-dir", ALLOWED, scenario,
                        "plot=no", "data=" + table1, cwd=ALLOWED)
     check(rc == 1 and err.startswith(
-        "avashear: %s:80: sandbox: cannot read '%s': outside the allowed "
+        "avashear: %s:71: sandbox: cannot read '%s': outside the allowed "
         "folder %s\n" % (scenario, table1, ALLOWED)), "without it", rc, err)
     rc, out, err = run("--sandbox", "--sandbox-dir", ALLOWED, "--sandbox-read",
                        data, scenario, "plot=no", cwd=ALLOWED)
     check(rc == 1 and err.startswith(
-        "avashear: %s:80: sandbox: cannot read './../data/vdls_table1.csv': "
+        "avashear: %s:71: sandbox: cannot read './../data/vdls_table1.csv': "
         "'..' is not allowed\n" % scenario), "the default data path", rc, err)
     code = ('local csv = require "avashear.csv"\n'
             "print(csv.write(%s, { { 1 } }))\n"
