@@ -51,7 +51,9 @@ typedef struct ava_column_params {
     const double *initial_u;     /* M+1 node velocities [m/s], or NULL: rest */
     const double *initial_rke;   /* M cell values [J/m^3], or NULL: R = 0 */
     int policy;                  /* ava_policy for m' > m; default CLIP */
-    volatile const int *interrupt;  /* non-zero: stop and keep what is done */
+    volatile const int *interrupt;  /* non-zero: stop and keep what is done (polled
+                                     * between steps and in every Newton iteration;
+                                     * a step in progress is dropped) */
     /* optional progress report, called after every sample; a non-zero
      * return stops the run as an interrupt would (AVA_EINTR, samples kept) */
     int (*progress)(void *userdata, double t, double duration);

@@ -383,6 +383,13 @@ static int trial(col *c, double lambda, double dt, double wbase, double *norm)
     return st;
 }
 
+/* The interrupt flag, polled inside a step too: one step of a large column
+ * (a long line search over thousands of cells) can take a second. */
+static int interrupted(const col *c)
+{
+    return c->p->interrupt && *c->p->interrupt;
+}
+
 /* When backtracking fails, the Newton direction is still right but its
  * length is off by orders of magnitude: the one-sided derivative of gdot(S)
  * at a yield point is 0 on one side and 1/viscosity on the other, and with
@@ -396,12 +403,14 @@ static int long_search(col *c, double dt, double wbase, double fn, double *best_
     int st;
     for (int k = -60; k <= 40; k++) {
         double lambda = ldexp(1, k);
+        if (interrupted(c)) return AVA_EINTR;
         if ((st = trial(c, lambda, dt, wbase, &f)) && st != AVA_ENOSTEADY) return st;
         if (f < bn) { bn = f; bl = lambda; }
     }
     if (bl > 0) {
         double a = 0.5 * bl, b = 2 * bl, g = 0.5 * (sqrt(5.0) - 1);
         for (int i = 0; i < 80 && b - a > 1e-13 * bl; i++) {
+            if (interrupted(c)) return AVA_EINTR;
             double x1 = b - g * (b - a), x2 = a + g * (b - a), f1, f2;
             if ((st = trial(c, x1, dt, wbase, &f1)) && st != AVA_ENOSTEADY) return st;
             if ((st = trial(c, x2, dt, wbase, &f2)) && st != AVA_ENOSTEADY) return st;
@@ -432,6 +441,7 @@ static int newton(col *c, double dt)
     double fn = norm_2(c->F, n, wbase, c->basal);
     for (int it = 0; it < 60; it++) {
         if (norm_inf(c->F, n, wbase, c->basal) <= ftol) return AVA_OK;
+        if (interrupted(c)) return AVA_EINTR;
         c->newton++;
         for (size_t i = 0; i < n; i++) c->step[i] = -c->F[i];
         thomas(n, c->sub, c->diag, c->sup, c->step);
@@ -441,6 +451,7 @@ static int newton(col *c, double dt)
         if (big <= 16 * DBL_EPSILON) return AVA_OK;
         double lambda = 1, ft = INFINITY;
         for (int k = 0; k < 30; k++, lambda *= 0.5) {
+            if (interrupted(c)) return AVA_EINTR;
             if ((st = trial(c, lambda, dt, wbase, &ft)) && st != AVA_ENOSTEADY) return st;
             if (ft < (1 - 1e-4 * lambda) * fn) break;
         }
@@ -681,7 +692,7 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
             run->status = st = ava_error_set(err, AVA_EINTR, WHO ": stopped by the progress callback at t = %g s", t);
             goto out;
         }
-        if (p->interrupt && *p->interrupt) {
+        if (interrupted(&c)) {
             sample(&c, run, t);
             run->status = st = ava_error_set(err, AVA_EINTR, WHO ": interrupted at t = %g s", t);
             goto out;
@@ -697,10 +708,11 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
         memcpy(c.Gsave, c.G, c.nx * sizeof(double));
         start_step(&c, h_step);
         st = newton(&c, h_step);
-        if (st == AVA_ENOCONV) {
+        if (st == AVA_ENOCONV || st == AVA_EINTR) {   /* back to the last accepted step */
             memcpy(c.S, c.Ssave, c.nx * sizeof(double));
             memcpy(c.G, c.Gsave, c.nx * sizeof(double));
             memcpy(c.u, c.un, nn * sizeof(double));
+            if (st == AVA_EINTR) continue;   /* the check at the top reports it */
             run->rejected++;
             dt = 0.25 * h_step;
             if (dt < 1e-14 * p->duration) {

@@ -731,6 +731,94 @@ static void stop_by_progress(const ava_column_params *base)
     ava_column_free(r);
 }
 
+/* A Newtonian law through the callback path, counting its calls; it
+ * raises the interrupt flag at call number `raise_at`. */
+typedef struct counting_law {
+    double viscosity;
+    long calls, raise_at, at_raise;
+    volatile int *flag;
+} counting_law;
+
+static int counting_stress(void *ud, double gdot, double N, double R, double *S)
+{
+    counting_law *c = ud;
+    (void)N; (void)R;
+    if (++c->calls == c->raise_at) {
+        *c->flag = 1;
+        c->at_raise = c->calls;
+    }
+    *S = c->viscosity * gdot;
+    return AVA_OK;
+}
+
+/* Raised inside a step (by the law itself, i.e. in the middle of a step):
+ * the step in progress is dropped (the flag is polled before every Newton
+ * iteration and every trial of the line searches), and the run ends with
+ * the samples of the accepted steps, identical to the uninterrupted run's,
+ * and one more at the last accepted step. */
+static void interrupt_in_step(void)
+{
+    const size_t M = 12;
+    volatile int flag = 0;
+    counting_law law = {200.0, 0, 0, 0, &flag};
+    ava_custom_params cp = ava_custom_defaults();
+    ava_norem_params unused = ava_newtonian_defaults();
+    ava_column_params p = column_make(30.0, 2.0, &unused, M, 2.0, 0.25);
+    ava_column_run *full;
+    ava_error err;
+    long total, per_step, worst_after = 0;
+    int same = 1, runs = 0;
+    cp.stress = counting_stress;
+    cp.userdata = &law;
+    cp.label = "counting Newtonian";
+    p.rheology.type = &ava_custom_type;
+    p.rheology.params = &cp;
+    if (!(full = column_run(&p)))
+        return;
+    total = law.calls;
+    per_step = total / (long)(full->steps + full->rejected);
+    if (!CHECK(full->steps > 8)) {
+        ava_column_free(full);
+        return;
+    }
+    p.interrupt = &flag;
+    /* raise it at 4 points inside one step in the middle of the run */
+    for (int k = 0; k < 4; k++) {
+        ava_column_run *r = ava_column_alloc(&p, &err);
+        if (!CHECK(r != NULL))
+            break;
+        flag = 0;
+        law.calls = 0;
+        law.raise_at = total / 3 + k * (per_step / 4 + 1);
+        CHECK_STATUS(ava_column_run_solve(&p, r, &err), AVA_EINTR, &err);
+        CHECK_MSG_CONTAINS(err.message, "interrupted at t =");
+        CHECK(r->samples >= 2 && r->samples <= full->samples);
+        /* every sample but the last (taken at the interruption) is one of the full run's */
+        for (size_t s = 0; s + 1 < r->samples; s++) {
+            long f = sample_at(full, r->series[s].time);
+            same = same && f >= 0 && r->series[s].kinetic == full->series[f].kinetic &&
+                   memcmp(r->u + s * r->nodes, full->u + (size_t)f * full->nodes,
+                          r->nodes * sizeof(double)) == 0;
+        }
+        {   /* the last sample holds the last accepted step */
+            const ava_column_sample *last = &r->series[r->samples - 1];
+            CHECK(isfinite(last->kinetic) && last->time > 0 && last->time < p.duration);
+            /* backward Euler only dissipates: the residual is not positive */
+            CHECK(last->residual <= 1e-12 * last->gravity_work && last->gravity_work > 0);
+        }
+        if (law.calls - law.at_raise > worst_after)
+            worst_after = law.calls - law.at_raise;
+        runs++;
+        ava_column_free(r);
+    }
+    CHECK(same);
+    printf("   raised by the law inside a step, %d times: at most %ld law calls after the flag, "
+           "a step takes %ld on average (%zu cells)\n", runs, worst_after, per_step, M);
+    /* not a bound on the work: a step of this law is mostly the bisection
+     * of each cell's yield stress, done before Newton's iterations */
+    ava_column_free(full);
+}
+
 static void interrupt(void)
 {
     const size_t M = 50;
@@ -800,6 +888,7 @@ static void interrupt(void)
         }
     }
     ava_column_free(full);
+    interrupt_in_step();
 }
 
 /* ---- 8. bad input ------------------------------------------------------- */
