@@ -31,15 +31,32 @@ ava_column_params ava_column_defaults(void)
     return p;
 }
 
+/* Rates and material constants that may be 0 (the process is off) or else
+ * must lie in the span the slope's magnitudes have: beyond it products
+ * such as k/dz or rho c overflow or underflow. */
+static int check_span0(const char *name, double v, const char *unit, ava_error *err)
+{
+    int st = ava__check_nonnegative(WHO, name, v, unit, err);
+    if (st || v == 0 || (v >= 1e-12 && v <= 1e12)) return st;
+    return ava_error_set(err, AVA_EINVAL, WHO ": %s = %g %s is outside 0 or [1e-12, 1e+12] %s", name, v,
+                         unit, unit);
+}
+
 static int check_bc(const char *name, const ava_bc *bc, const char *unit, int nonnegative,
                     ava_error *err)
 {
+    int st;
     if (bc->kind != AVA_BC_FLUX && bc->kind != AVA_BC_VALUE)
         return ava_error_set(err, AVA_EINVAL, WHO ": %s condition kind = %d is not flux (0) or value (1)",
                              name, bc->kind);
-    if (bc->kind == AVA_BC_VALUE && nonnegative)
-        return ava__check_nonnegative(WHO, name, bc->value, unit, err);
-    return ava__check_finite(WHO, name, bc->value, bc->kind == AVA_BC_FLUX ? "W/m^2" : unit, err);
+    if (bc->kind == AVA_BC_FLUX) unit = "W/m^2";
+    if ((st = bc->kind == AVA_BC_VALUE && nonnegative ? ava__check_nonnegative(WHO, name, bc->value, unit, err)
+                                                      : ava__check_finite(WHO, name, bc->value, unit, err)))
+        return st;
+    if (fabs(bc->value) > 1e12)
+        return ava_error_set(err, AVA_EINVAL, WHO ": %s condition value = %g %s is outside [-1e+12, 1e+12] %s",
+                             name, bc->value, unit, unit);
+    return AVA_OK;
 }
 
 int ava_column_check(const ava_column_params *p, ava_error *err)
@@ -48,10 +65,10 @@ int ava_column_check(const ava_column_params *p, ava_error *err)
     if (!p) return ava_error_set(err, AVA_EINVAL, WHO ": no parameters given");
     if ((st = ava_slope_check(&p->slope, err)) || (st = ava_rheology_check(&p->rheology, err)) ||
         (st = ava__check_range_half(WHO, "alpha", p->alpha, 0, 1, "", err)) ||
-        (st = ava__check_nonnegative(WHO, "beta", p->beta, "1/s", err)) ||
-        (st = ava__check_nonnegative(WHO, "diffusivity", p->diffusivity, "m^2/s", err)) ||
-        (st = ava__check_nonnegative(WHO, "conductivity", p->conductivity, "W/(m K)", err)) ||
-        (st = ava__check_positive(WHO, "heat_capacity", p->heat_capacity, "J/(kg K)", err)) ||
+        (st = check_span0("beta", p->beta, "1/s", err)) ||
+        (st = check_span0("diffusivity", p->diffusivity, "m^2/s", err)) ||
+        (st = check_span0("conductivity", p->conductivity, "W/(m K)", err)) ||
+        (st = ava__check_span(WHO, "heat_capacity", p->heat_capacity, "J/(kg K)", err)) ||
         (st = check_bc("rke base", &p->rke_base, "J/m^3", 1, err)) ||
         (st = check_bc("rke top", &p->rke_top, "J/m^3", 1, err)) ||
         (st = check_bc("heat base", &p->heat_base, "K", 0, err)) ||
@@ -65,8 +82,8 @@ int ava_column_check(const ava_column_params *p, ava_error *err)
     if (p->basal_law == 0) {
         if ((st = ava__check_finite(WHO, "slip", p->slip, "m/s", err))) return st;
     } else if (p->basal_law == 1) {
-        if ((st = ava__check_nonnegative(WHO, "basal_friction", p->basal_friction, "", err)) ||
-            (st = ava__check_positive(WHO, "basal_viscosity", p->basal_viscosity, "Pa s/m", err)))
+        if ((st = check_span0("basal_friction", p->basal_friction, "", err)) ||
+            (st = ava__check_span(WHO, "basal_viscosity", p->basal_viscosity, "Pa s/m", err)))
             return st;
     } else {
         return ava_error_set(err, AVA_EINVAL, WHO ": basal_law = %d is not 0 (u(0) = slip) or 1 (friction law)",

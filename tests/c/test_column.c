@@ -935,6 +935,12 @@ static void bad_input(void)
     p = good; p.diffusivity = -1.0;    expect_einval(&p, "diffusivity", "-1");
     p = good; p.conductivity = NAN;    expect_einval(&p, "conductivity", "nan");
     p = good; p.heat_capacity = 0.0;   expect_einval(&p, "heat_capacity", "= 0");
+    /* magnitudes whose products leave double precision (fuzz finding F6) */
+    p = good; p.heat_capacity = 2.6e-312; expect_einval(&p, "heat_capacity", "[1e-12, 1e+12] J/(kg K)");
+    p = good; p.diffusivity = 1e300;   expect_einval(&p, "diffusivity", "0 or [1e-12, 1e+12] m^2/s");
+    p = good; p.conductivity = 1e-300; expect_einval(&p, "conductivity", "0 or [1e-12, 1e+12]");
+    p = good; p.beta = 1e13;           expect_einval(&p, "beta", "1e+13 1/s");
+    p = good; p.heat_top.value = 1e300; expect_einval(&p, "heat top", "[-1e+12, 1e+12] W/m^2");
     p = good; p.tolerance = 1.0;       expect_einval(&p, "tolerance", "= 1");
     p = good; p.tolerance = 0.0;       expect_einval(&p, "tolerance", "= 0");
     p = good; p.max_step = 0.0;        expect_einval(&p, "max_step", "= 0");

@@ -75,7 +75,9 @@ describe("ava.column options", function()
     expect_equal(error_of(ava.column, with(base, { alpha = 1.5 })),
                  "ava.column: alpha = 1.5 is outside [0, 1)")
     expect_equal(error_of(ava.column, with(base, { basal = { viscosity = 0 } })),
-                 "ava.column: basal.viscosity = 0 Pa s/m is outside (0, inf) Pa s/m")
+                 "ava.column: basal.viscosity = 0 Pa s/m is outside [1e-12, 1e+12] Pa s/m")
+    expect_equal(error_of(ava.column, with(base, { diffusivity = 1e300 })),
+                 "ava.column: diffusivity = 1e+300 m^2/s is outside 0 or [1e-12, 1e+12] m^2/s")
     expect_equal(error_of(ava.column, with(base, { cells = 2 })),
                  "ava.column: cells = 2 is outside [4, 1000000]")
     expect_equal(error_of(ava.column, with(base, { initial = { rke = -1 } })),
