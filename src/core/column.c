@@ -99,12 +99,12 @@ int ava_column_check(const ava_column_params *p, ava_error *err)
         return ava_error_set(err, AVA_EINVAL, WHO ": policy = %d is not clip (0), allow (1) or error (2)",
                              p->policy);
     for (size_t j = 0; p->initial_u && j <= p->cells; j++)
-        if (!isfinite(p->initial_u[j]))
-            return ava_error_set(err, AVA_EINVAL, WHO ": initial u[%zu] = %g m/s is not finite", j + 1,
-                                 p->initial_u[j]);
+        if (!(fabs(p->initial_u[j]) <= 1e12))   /* beyond it rho u^2 overflows */
+            return ava_error_set(err, AVA_EINVAL, WHO ": initial u[%zu] = %g m/s is outside [-1e+12, 1e+12] m/s",
+                                 j + 1, p->initial_u[j]);
     for (size_t j = 0; p->initial_rke && j < p->cells; j++)
-        if (!(p->initial_rke[j] >= 0 && isfinite(p->initial_rke[j])))
-            return ava_error_set(err, AVA_EINVAL, WHO ": initial R[%zu] = %g J/m^3 is outside [0, inf) J/m^3",
+        if (!(p->initial_rke[j] >= 0 && p->initial_rke[j] <= 1e12))
+            return ava_error_set(err, AVA_EINVAL, WHO ": initial R[%zu] = %g J/m^3 is outside [0, 1e+12] J/m^3",
                                  j + 1, p->initial_rke[j]);
     return AVA_OK;
 }

@@ -965,6 +965,8 @@ static void bad_input(void)
         ubad[j] = 1.0;
     ubad[7] = NAN;
     p = good; p.initial_u = ubad;      expect_einval(&p, "initial u[8]", "nan");
+    ubad[7] = 1e200;                   /* rho u^2 would overflow (F7) */
+    p = good; p.initial_u = ubad;      expect_einval(&p, "initial u[8]", "[-1e+12, 1e+12] m/s");
     p = good; p.rheology.params = NULL; p.rheology.type = NULL;
     CHECK_STATUS(ava_column_check(&p, &err), AVA_EINVAL, &err);
 

@@ -81,7 +81,7 @@ describe("ava.column options", function()
     expect_equal(error_of(ava.column, with(base, { cells = 2 })),
                  "ava.column: cells = 2 is outside [4, 1000000]")
     expect_equal(error_of(ava.column, with(base, { initial = { rke = -1 } })),
-                 "ava.column: initial.rke[1] = -1 J/m^3 is outside [0, inf) J/m^3")
+                 "ava.column: initial.rke[1] = -1 J/m^3 is outside [0, 1e+12] J/m^3")
   end)
 
   it("checks types, inside the nested tables too", function()
