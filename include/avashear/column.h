@@ -110,7 +110,13 @@ ava_column_run *ava_column_alloc(const ava_column_params *p, ava_error *err);
 void ava_column_free(ava_column_run *run);
 
 /* Runs the column.  On AVA_EINTR (interrupted) the run holds every sample
- * up to the interruption, which is also a sample. */
+ * up to the interruption, which is also a sample.
+ *
+ * Resolution: each step's Newton iteration resolves velocities to
+ * 1e-11 max(1e-3 m/s, max |u|), so a flow creeping slower than about
+ * 1e-12 m/s (a layer of micrometres, say) has shear rates, and hence a
+ * dissipation S gdot and a residual of eq. 19, resolved only to about
+ * rho g sin(phi) h x 1e-14 m/s per second of flow. */
 int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_error *err);
 
 #endif

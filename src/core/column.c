@@ -73,14 +73,15 @@ int ava_column_check(const ava_column_params *p, ava_error *err)
         (st = check_bc("rke top", &p->rke_top, "J/m^3", 1, err)) ||
         (st = check_bc("heat base", &p->heat_base, "K", 0, err)) ||
         (st = check_bc("heat top", &p->heat_top, "K", 0, err)) ||
-        (st = ava__check_positive(WHO, "duration", p->duration, "s", err)) ||
-        (st = ava__check_positive(WHO, "output_every", p->output_every, "s", err)) ||
+        (st = ava__check_span(WHO, "duration", p->duration, "s", err)) ||
+        (st = ava__check_span(WHO, "output_every", p->output_every, "s", err)) ||
         (st = ava__check_range_open(WHO, "tolerance", p->tolerance, 0, 1, "", err)))
         return st;
-    if (!isnan(p->max_step) && (st = ava__check_positive(WHO, "max_step", p->max_step, "s", err)))
+    if (!isnan(p->max_step) && (st = ava__check_span(WHO, "max_step", p->max_step, "s", err)))
         return st;
     if (p->basal_law == 0) {
-        if ((st = ava__check_finite(WHO, "slip", p->slip, "m/s", err))) return st;
+        if (!(fabs(p->slip) <= 1e12))   /* beyond it rho u^2 overflows */
+            return ava_error_set(err, AVA_EINVAL, WHO ": slip = %g m/s is outside [-1e+12, 1e+12] m/s", p->slip);
     } else if (p->basal_law == 1) {
         if ((st = check_span0("basal_friction", p->basal_friction, "", err)) ||
             (st = ava__check_span(WHO, "basal_viscosity", p->basal_viscosity, "Pa s/m", err)))
@@ -326,6 +327,34 @@ static void velocities(col *c, const double *x, double dt, double *u)
         u[j] = c->un[j] + dt / (c->rho * c->V[j]) * (above - below + c->rgs * c->V[j]);
     }
     if (!c->basal) u[0] = c->p->slip;
+}
+
+/* Rigid means rigid: where the graph gives exactly no motion, the nodes of
+ * each run of rigid cells are given one velocity (they agree to the Newton
+ * tolerance already), so a stopped layer is at rest exactly and does not
+ * creep by rounding.  A run held by the base takes the base's velocity;
+ * any other takes its mass-weighted mean, which keeps its momentum (so the
+ * gravity work of the step is unchanged) and can only lower its kinetic
+ * energy: the snap never creates energy (fuzz finding F5). */
+static void rigid_blocks(col *c)
+{
+    size_t M = c->M, o = (size_t)c->basal;
+    if (c->basal && c->G[0] == 0) c->u[0] = 0;
+    int held = !c->basal || c->G[0] == 0;   /* u(0) is fixed */
+    for (size_t j = 0; j < M;) {
+        if (c->G[o + j] != 0) { j++; continue; }
+        size_t k = j;                        /* cells j..k-1 rigid: nodes j..k */
+        while (k < M && c->G[o + k] == 0) k++;
+        double v;
+        if (j == 0 && held) v = c->u[0];
+        else {
+            double mv = 0, m = 0;
+            for (size_t i = j; i <= k; i++) { mv += c->V[i] * c->u[i]; m += c->V[i]; }
+            v = mv / m;
+        }
+        for (size_t i = j; i <= k; i++) c->u[i] = v;
+        j = k;
+    }
 }
 
 /* Residual of the implicit step in xi: kinematics minus the graph's rate
@@ -741,13 +770,7 @@ int ava_column_run_solve(const ava_column_params *p, ava_column_run *run, ava_er
         }
         if (st) goto out;
         velocities(&c, c.S, h_step, c.u);
-        /* Rigid means rigid: where the graph gives exactly no motion the
-         * velocities are made equal (they agree with the momentum balance to
-         * the Newton tolerance), so a stopped layer is at rest exactly and
-         * does not creep by rounding. */
-        if (c.basal && c.G[0] == 0) c.u[0] = 0;
-        for (size_t j = 0; j < M; j++)
-            if (c.G[c.basal + j] == 0) c.u[j + 1] = c.u[j];
+        rigid_blocks(&c);
         for (size_t j = 0; j <= M; j++)
             if (!isfinite(c.u[j])) {
                 st = ava_error_set(err, AVA_EINVAL,

@@ -949,6 +949,10 @@ static void bad_input(void)
     p = good; p.slope.height = -1.0;   expect_einval(&p, "height", "-1");
     p = good; p.basal_law = 5;         expect_einval(&p, "basal_law", "= 5");
     p = good; p.slip = INFINITY;       expect_einval(&p, "slip", "inf");
+    p = good; p.slip = 1.7e308;        expect_einval(&p, "slip", "[-1e+12, 1e+12] m/s");   /* F7 */
+    p = good; p.duration = 3.2e-319; p.output_every = 3.2e-319;   /* dz/dt overflows (F7) */
+    expect_einval(&p, "duration", "[1e-12, 1e+12] s");
+    p = good; p.max_step = 1e-300;     expect_einval(&p, "max_step", "[1e-12, 1e+12] s");
     p = good; p.basal_law = 1;         expect_einval(&p, "basal_viscosity", "nan");
     p = good; p.basal_law = 1; p.basal_viscosity = 10.0; p.basal_friction = -0.2;
     expect_einval(&p, "basal_friction", "-0.2");

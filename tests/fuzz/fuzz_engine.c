@@ -959,8 +959,8 @@ static void check_column(const ava_column_params *p, const ava_column_run *run, 
                 s->kinetic, s->random);
     }
     /* Energy (eq. 19): the residual is backward Euler's own dissipation,
-     * so it does not create energy (beyond 1e-4 of the turnover: finding
-     * F5 has 6e-6), unless R is clipped at 0 where a prescribed outflow
+     * so it does not create energy (beyond 1e-4 of the turnover and the
+     * creep allowance below), unless R is clipped at 0 where a prescribed outflow
      * drains more than there is (checked only without outflows: every
      * boundary a flux >= 0). */
     double scale = fabs(last->kinetic) + fabs(last->random) + fabs(last->heat) + fabs(last->gravity_work) +
@@ -971,8 +971,14 @@ static void check_column(const ava_column_params *p, const ava_column_run *run, 
     if (verbose > 0)
         fprintf(stderr, "fuzz: column energy residual %.6g of scale %.6g (%.3g)%s\n", last->residual, scale,
                 scale > 0 ? last->residual / scale : 0.0, no_outflow ? "" : ", with outflows");
+    /* Newton's absolute resolution of the velocities is 1e-11 x 1e-3 m/s
+     * (column.h): a flow creeping below it (a 7 nm layer, F5) has shear
+     * rates, hence a dissipation S gdot, resolved only to rho g sin h x
+     * 1e-14 m/s; allowed ten times that over the run. */
+    double creep = 10 * 1e-14 * fabs(p->slope.density * p->slope.gravity *
+                                     sin(p->slope.angle * (3.14159265358979323846 / 180)) * p->slope.height) * last->time;
     if (no_outflow)
-        REQUIRE(last->residual <= COLUMN_ENERGY_RTOL * scale + 1e-250,
+        REQUIRE(last->residual <= COLUMN_ENERGY_RTOL * scale + creep + 1e-250,
                 "column: energy residual %.17g > 0 (scale %.17g): the scheme created energy", last->residual,
                 scale);
 }

@@ -69,7 +69,7 @@ describe("ava.column options", function()
 
   it("refuses values out of range, with the value, the range and the units", function()
     expect_equal(error_of(ava.column, with(base, { duration = -1 })),
-                 "ava.column: duration = -1 s is outside (0, inf) s")
+                 "ava.column: duration = -1 s is outside [1e-12, 1e+12] s")
     expect_equal(error_of(ava.column, with(base, { diffusivity = -1 })),
                  "ava.column: diffusivity = -1 m^2/s is outside [0, inf) m^2/s")
     expect_equal(error_of(ava.column, with(base, { alpha = 1.5 })),
