@@ -11,8 +11,10 @@
 # runs.  A crash, sanitizer report, leak or timeout stops the harness; the
 # input is saved in <build>/artifacts/<name>/ and the script fails, printing
 # how to replay it.  Prints executions, speed, coverage and crashes per
-# harness.  AVA_FUZZ_JOBS=N runs N workers per harness (libFuzzer -fork);
-# AVA_FUZZ_KNOWN is passed to the harnesses (see tests/fuzz/README.md).
+# harness.  A harness's dictionary, tests/fuzz/<name>.dict (or lua.dict for
+# the lua_* harnesses), is passed as -dict.  AVA_FUZZ_JOBS=N runs N workers
+# per harness (libFuzzer -fork); AVA_FUZZ_KNOWN is passed to the harnesses
+# (see tests/fuzz/README.md).
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${AVA_FUZZ_BUILD_DIR:-$here/build-fuzz}
@@ -53,6 +55,11 @@ for name in $harnesses; do
         -print_final_stats=1 -artifact_prefix="$art/"
     if [ "${AVA_FUZZ_JOBS:-1}" -gt 1 ]; then
         set -- "$@" -fork="$AVA_FUZZ_JOBS"
+    fi
+    dict="$here/tests/fuzz/$name.dict"
+    case "$name" in lua_*) [ -f "$dict" ] || dict="$here/tests/fuzz/lua.dict" ;; esac
+    if [ -f "$dict" ]; then
+        set -- "$@" -dict="$dict"
     fi
     [ -d "$here/tests/fuzz/regressions/$name" ] && set -- "$@" "$work" "$seeds" "$here/tests/fuzz/regressions/$name" \
         || set -- "$@" "$work" "$seeds"

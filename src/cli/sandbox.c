@@ -7,7 +7,9 @@
  * with clock, time, date, difftime and an execute that only understands
  * the scenarios' "mkdir -p 'DIR'", load forced to text chunks in that
  * environment, require of the avashear modules that the host loaded
- * before the door closed, collectgarbage without its tuning options.
+ * before the door closed, collectgarbage without its tuning options, and
+ * getmetatable giving a copy for the binding's objects (whose __gc frees
+ * their C memory, which the heap cap does not count).
  * Reading io, package, dofile or loadfile raises "sandbox: io is not
  * available"; debug reads as nil, so that the scenarios' idiom
  * `debug and debug.getinfo(...)` falls back as in a Lua without debug.
@@ -40,7 +42,18 @@
  * limit's message, from the hook or from the timer's signal handler.
  *
  * One sandbox per process: --sandbox makes this process the sandbox and
- * sandbox.run forks a child for it, so the state below is global. */
+ * sandbox.run forks a child for it, so the state below is global.
+ *
+ * In-process (sandbox_new, sandbox_do, sandbox_close: the fuzzer, tests):
+ * the same setup, one sandbox at a time, torn down completely by
+ * sandbox_close.  It leaves the process alone: no RLIMIT_DATA, no CPU
+ * timer, no signal handlers, no fork, no _exit.  The count hook measures
+ * the CPU seconds itself (clock()), so C code that never comes back to Lua
+ * runs on until the caller raises host_interrupted (the engine's loops poll
+ * it).  Inside a C call the hook raises the limit as a memory error, for
+ * which Lua calls no message handler (an xpcall handler would run with the
+ * hooks off, endlessly); where --sandbox would end the process, it raises
+ * it at every instruction from then on. */
 #define _XOPEN_SOURCE 700
 
 #include <errno.h>
@@ -57,6 +70,7 @@
 #include <sys/time.h>
 #include <sys/types.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <lua.h>
@@ -76,6 +90,7 @@
 
 #define SB_HOOK_COUNT 1000       /* instructions between two hook calls */
 #define SB_GRACE_HOOKS 10000     /* hook calls after a limit before exit */
+#define SB_GRACE_INPROCESS 32    /* the same in-process, before the below */
 #define SB_GRACE_SECONDS 1       /* CPU seconds after a limit before exit */
 #define SB_DATA_SLACK (16u << 20) /* RLIMIT_DATA above start + cap */
 #define SB_DEPTH 100             /* nesting of tables in sandbox.run results */
@@ -89,8 +104,11 @@ static struct {
     int nroots;
     char *cwd;
     /* memory */
-    size_t used, cap;
+    size_t used, cap, peak;      /* bytes of Lua heap: now, cap, most */
     int refused;                 /* allocations refused by the cap */
+    int inprocess;               /* sandbox_new: no rlimit, timer, signal */
+    int refuse;                  /* in-process: growths the hook refuses */
+    clock_t started;             /* in-process: the CPU clock at the start */
     /* time */
     double max_seconds;
     long long max_instructions, executed;
@@ -201,6 +219,10 @@ static void *sb_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
         sb.used -= osize;
         return NULL;
     }
+    if (nsize > osize && sb.refuse > 0) { /* the hook's memory error */
+        sb.refuse--;
+        return NULL;
+    }
     if (nsize > osize && sb.cap > 0
         && (nsize - osize > sb.cap || sb.used + (nsize - osize) > sb.cap)) {
         sb.refused++;
@@ -216,6 +238,8 @@ static void *sb_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
         return NULL;
     }
     sb.used = sb.used - osize + nsize;
+    if (sb.used > sb.peak)
+        sb.peak = sb.used;
     return p;
 }
 
@@ -352,7 +376,7 @@ static void sb_trip(int why)
                  sb.max_instructions);
     else
         snprintf(sb.message, sizeof sb.message, "interrupted!");
-    if (!sb_final) { /* the CPU timer prepared its own message */
+    if (!sb_final && !sb.inprocess) { /* the timer prepared its message */
         sb_set_abort(sb.message, code);
         sb_final = 1;
         sb_timer(SB_GRACE_SECONDS, SB_GRACE_SECONDS);
@@ -363,9 +387,14 @@ static void sb_trip(int why)
 static void sb_hook(lua_State *L, lua_Debug *ar)
 {
     (void)ar;
+    sb.refuse = 0;
     sb.executed += sb.hook_count;
     if (sb.tripped == SB_NONE) {
         if (sb_cpu_expired)
+            sb_trip(SB_CPU);
+        else if (sb.inprocess && sb.max_seconds > 0
+                 && (double)(clock() - sb.started) / CLOCKS_PER_SEC
+                        >= sb.max_seconds)
             sb_trip(SB_CPU);
         else if (sb.max_instructions > 0
                  && sb.executed >= sb.max_instructions)
@@ -375,13 +404,28 @@ static void sb_hook(lua_State *L, lua_Debug *ar)
         else
             return;
     }
-    if (++sb.after_trip > SB_GRACE_HOOKS) { /* caught again and again */
-        fflush(stdout);
-        sb_abort_now();
+    if (++sb.after_trip > (sb.inprocess ? SB_GRACE_INPROCESS
+                                        : SB_GRACE_HOOKS)) { /* caught */
+        if (!sb.inprocess) {
+            fflush(stdout);
+            sb_abort_now();
+        }
+        /* no process to end: every instruction of this thread raises, so
+         * each pcall that catches it meets it again at its next one */
+        lua_sethook(L, sb_hook, LUA_MASKCOUNT, 1);
     }
     if (lua_isyieldable(L)) { /* coroutines of the script too */
         lua_yield(L, 0); /* to the host: no pcall sees it */
         return;
+    }
+    if (sb.inprocess) {
+        /* An error raised here calls xpcall's message handler with the
+         * hooks still off: --sandbox ends an endless one by its timer.
+         * Lua calls no handler for a memory error: fail the allocation
+         * and its retry after the emergency collection. */
+        sb.refuse = 2;
+        lua_newuserdatauv(L, 1, 0);
+        sb.refuse = 0;
     }
     lua_pushstring(L, sb.message);
     lua_error(L);
@@ -1050,6 +1094,39 @@ static int sb_collectgarbage(lua_State *L)
                          "'collect', 'count', 'step' and 'isrunning')", opt);
 }
 
+/* getmetatable(v) as the base library's, but a userdata (an object of the
+ * binding: its __gc frees the C memory behind it, outside the Lua heap)
+ * gives a copy of its metatable, one per type (the upvalue), so that its
+ * metamethods cannot be replaced or removed. */
+static int sb_getmetatable(lua_State *L)
+{
+    luaL_checkany(L, 1);
+    lua_settop(L, 1);
+    if (!lua_getmetatable(L, 1)) {
+        lua_pushnil(L);
+        return 1;
+    }
+    if (luaL_getmetafield(L, 1, "__metatable") != LUA_TNIL)
+        return 1; /* its protection, as getmetatable answers */
+    if (lua_type(L, 1) != LUA_TUSERDATA)
+        return 1;
+    lua_pushvalue(L, 2);
+    if (lua_rawget(L, lua_upvalueindex(1)) == LUA_TTABLE)
+        return 1;
+    lua_pop(L, 1);
+    lua_newtable(L); /* 3 */
+    lua_pushnil(L);
+    while (lua_next(L, 2) != 0) {
+        lua_pushvalue(L, -2);
+        lua_insert(L, -2);
+        lua_rawset(L, 3);
+    }
+    lua_pushvalue(L, 2);
+    lua_pushvalue(L, 3);
+    lua_rawset(L, lua_upvalueindex(1));
+    return 1;
+}
+
 /* Builds the environment of untrusted code and leaves it on the top. */
 static void sb_newenv(lua_State *L, int realload, int realgc)
 {
@@ -1073,6 +1150,9 @@ static void sb_newenv(lua_State *L, int realload, int realgc)
     }
     lua_pushvalue(L, env);
     lua_setfield(L, env, "_G");
+    lua_newtable(L);
+    lua_pushcclosure(L, sb_getmetatable, 1);
+    lua_setfield(L, env, "getmetatable");
     lua_createtable(L, 0, 8);
     os = lua_gettop(L);
     lua_getglobal(L, "os");
@@ -1175,7 +1255,8 @@ static void sb_setup(lua_State *L, const struct sandbox_options *o, int noenv,
         sb.roots[sb.nroots++] = sb_folder(L, o->read[i], 0);
     if (sb.cwd == NULL)
         luaL_error(L, "sandbox: not enough memory");
-    sb_limit_data(sb.cap);
+    if (!sb.inprocess)
+        sb_limit_data(sb.cap);
     /* libraries, then only the host's folders for Lua modules, no C ones */
     lua_pushboolean(L, 1); /* no LUA_PATH or LUA_CPATH */
     lua_setfield(L, LUA_REGISTRYINDEX, "LUA_NOENV");
@@ -1293,19 +1374,24 @@ static int sb_run(lua_State *L, int nargs, int traceback, int *nres)
     host_interrupted = 0;
     lua_sethook(co, sb_hook, LUA_MASKCOUNT, sb.hook_count);
     lua_sethook(L, sb_hook, LUA_MASKCOUNT, sb.hook_count); /* finalizers */
-    memset(&sa, 0, sizeof sa);
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART;
-    sa.sa_handler = sb_on_sigprof;
-    sigaction(SIGPROF, &sa, NULL);
-    sa.sa_handler = sb_on_sigint;
-    sigaction(SIGINT, &sa, NULL);
-    snprintf(sb.message, sizeof sb.message,
-             "sandbox: CPU limit of %g s exceeded", sb.max_seconds);
-    sb_set_abort(sb.message, 1);
-    if (sb.max_seconds > 0)
-        sb_timer(sb.max_seconds, SB_GRACE_SECONDS);
+    if (sb.inprocess)
+        sb.started = clock();
+    else {
+        memset(&sa, 0, sizeof sa);
+        sigemptyset(&sa.sa_mask);
+        sa.sa_flags = SA_RESTART;
+        sa.sa_handler = sb_on_sigprof;
+        sigaction(SIGPROF, &sa, NULL);
+        sa.sa_handler = sb_on_sigint;
+        sigaction(SIGINT, &sa, NULL);
+        snprintf(sb.message, sizeof sb.message,
+                 "sandbox: CPU limit of %g s exceeded", sb.max_seconds);
+        sb_set_abort(sb.message, 1);
+        if (sb.max_seconds > 0)
+            sb_timer(sb.max_seconds, SB_GRACE_SECONDS);
+    }
     status = lua_resume(co, L, nargs, &n);
+    sb.refuse = 0;
     if (sb.tripped == SB_NONE && sb_cpu_expired)
         sb_trip(SB_CPU); /* the timer stopped the engine */
     if (sb.tripped != SB_NONE) { /* even if the script went on to the end */
@@ -1388,6 +1474,119 @@ int sandbox_script(lua_State *L, const struct sandbox_options *o,
     if (code != 0)
         host_message(host_progname, lua_tostring(L, -1));
     return code;
+}
+
+/* ------------------------------------------------------------------------
+** In-process: sandbox_new, sandbox_do, sandbox_close (see the top).
+** ---------------------------------------------------------------------- */
+
+#define SB_ENV_KEY "avashear.sandbox.env" /* in the registry */
+
+static int sb_new_main(lua_State *L)
+{
+    const struct sandbox_options *o =
+        (const struct sandbox_options *)lua_touserdata(L, 1);
+    sb_setup(L, o, 0, 0, -1);
+    lua_setfield(L, LUA_REGISTRYINDEX, SB_ENV_KEY);
+    return 0;
+}
+
+lua_State *sandbox_new(const struct sandbox_options *o, char *error,
+                       size_t size)
+{
+    lua_State *L;
+    if (sb.inprocess) {
+        snprintf(error, size, "sandbox: an in-process sandbox is already "
+                              "open (one at a time)");
+        return NULL;
+    }
+    memset(&sb, 0, sizeof sb);
+    sb.inprocess = 1;
+    sb.abort_fd = -1;
+    if ((L = luaL_newstate()) == NULL) {
+        snprintf(error, size, "sandbox: not enough memory");
+        sb.inprocess = 0;
+        return NULL;
+    }
+    lua_gc(L, LUA_GCSTOP); /* as the host's main; sb_setup restarts it */
+    lua_pushcfunction(L, sb_new_main);
+    lua_pushlightuserdata(L, (void *)o);
+    if (lua_pcall(L, 1, 0, 0) != LUA_OK) {
+        const char *msg = lua_tostring(L, -1);
+        snprintf(error, size, "%s", msg != NULL ? msg : "sandbox: the setup "
+                                                  "failed");
+        sandbox_close(L);
+        return NULL;
+    }
+    return L;
+}
+
+struct sb_do_args {
+    const char *code, *name;
+    size_t len;
+    int status;
+};
+
+static int sb_do_main(lua_State *L)
+{
+    struct sb_do_args *a = (struct sb_do_args *)lua_touserdata(L, 1);
+    int nres, nargs = lua_gettop(L) - 1;
+    a->status = 1;
+    if (luaL_loadbufferx(L, a->code, a->len, a->name, "t") != LUA_OK)
+        return 1; /* the message */
+    lua_getfield(L, LUA_REGISTRYINDEX, SB_ENV_KEY);
+    lua_setupvalue(L, -2, 1); /* _ENV */
+    lua_insert(L, 2);         /* the chunk below its arguments */
+    a->status = sb_run(L, nargs, 0, &nres);
+    return a->status != 0 ? 1 : 0;
+}
+
+int sandbox_do(lua_State *L, const char *code, size_t len, const char *name,
+               int nargs)
+{
+    struct sb_do_args a;
+    int top = lua_gettop(L) - nargs;
+    a.code = code;
+    a.len = len;
+    a.name = name;
+    a.status = 1;
+    lua_pushcfunction(L, sb_do_main);
+    lua_insert(L, top + 1);
+    lua_pushlightuserdata(L, &a);
+    lua_insert(L, top + 2);
+    if (lua_pcall(L, nargs + 1, 1, 0) != LUA_OK) { /* outside the chunk */
+        if (lua_type(L, -1) != LUA_TSTRING) {
+            lua_pop(L, 1);
+            lua_pushliteral(L, "(error object is not a string)");
+        }
+        return 1;
+    }
+    if (a.status == 0)
+        lua_settop(L, top);
+    return a.status;
+}
+
+void sandbox_memory(size_t *used, size_t *peak, size_t *cap)
+{
+    *used = sb.used;
+    *peak = sb.peak;
+    *cap = sb.cap;
+}
+
+size_t sandbox_close(lua_State *L)
+{
+    size_t left;
+    int i;
+    if (L != NULL)
+        lua_close(L); /* the finalizers run with the hook still set */
+    left = sb.used;
+    for (i = 0; i < sb.nroots; i++)
+        free(sb.roots[i]);
+    free(sb.cwd);
+    memset(&sb, 0, sizeof sb);
+    sb.abort_fd = -1;
+    host_interrupted = 0; /* raised by a limit */
+    return left;
 }
 
 /* ------------------------------------------------------------------------

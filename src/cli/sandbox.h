@@ -11,7 +11,8 @@
  * only), every file the avashear modules open is checked against one
  * writable folder (and optional read-only ones) with no '..', no symbolic
  * links and no path outside, and a capped allocator, a count hook and a CPU
- * timer hold memory and time.  docs/sandbox.md describes it for users. */
+ * timer hold memory and time.  docs/sandbox.md describes it for users.
+ * The fuzzer runs the same sandbox in its own process (sandbox_new). */
 #ifndef AVASHEAR_SANDBOX_H
 #define AVASHEAR_SANDBOX_H
 
@@ -49,5 +50,39 @@ int sandbox_script(lua_State *L, const struct sandbox_options *o,
 
 /* Defines the global table `sandbox` (sandbox.run) in a normal state. */
 void sandbox_open(lua_State *L);
+
+/* In-process sandbox (tests/fuzz/fuzz_lua_sandbox.c): a fresh state set up
+ * by the code of --sandbox (the same globals, file checks, capped
+ * allocator and count hook), but the process keeps its own limits and
+ * signals: no RLIMIT_DATA, no CPU timer, no signal handlers, no fork, no
+ * _exit.  max_seconds is measured by the count hook, so it stops Lua code
+ * only; C code that never returns to Lua stops when the caller raises
+ * host_interrupted.  Inside a C call (a sort comparator, a callback) the
+ * limit is raised as a memory error, so that no xpcall message handler
+ * runs with the hooks off; pcall inside the chunk then sees "not enough
+ * memory", the result is still the limit's message.  Where --sandbox would
+ * end the process (a limit caught again and again inside a C call), the
+ * hook raises it at every instruction instead.  One in-process sandbox at
+ * a time.
+ *
+ * sandbox_new returns the state, or NULL with the reason in error.  The
+ * current folder (and o->dir, o->read) is taken as --sandbox takes it. */
+lua_State *sandbox_new(const struct sandbox_options *o, char *error,
+                       size_t size);
+
+/* Runs code (text only, named name as in lua_load) in the sandbox's
+ * environment under the limits, as sandbox.run runs it in its child, with
+ * the nargs values on the top of L (popped) as its arguments.  Returns 0
+ * (the results dropped), 1 (an error or a limit) or 130 (an interrupt)
+ * with the message, a string, pushed on L. */
+int sandbox_do(lua_State *L, const char *code, size_t len, const char *name,
+               int nargs);
+
+/* Bytes of Lua heap: now, the most so far, and the cap (0: none). */
+void sandbox_memory(size_t *used, size_t *peak, size_t *cap);
+
+/* Closes L (NULL: only forgets the sandbox) and returns the bytes that the
+ * allocator still counts: 0 unless its accounting is wrong. */
+size_t sandbox_close(lua_State *L);
 
 #endif

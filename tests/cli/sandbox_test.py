@@ -467,6 +467,25 @@ def t_file_handle():
     lines_ok(code, ["false", "true"], cwd=ALLOWED)
 
 
+def t_object_metatable():
+    """getmetatable of an avashear object gives a copy, one per type: taking
+    its __gc or __index away there changes nothing, so the C memory behind
+    the object is still freed (found by tests/fuzz/fuzz_lua_sandbox.c).
+    (A profile's memory is its userdata's, so its type has __close but no
+    __gc.)"""
+    code = PROFILE + r"""
+local mt = getmetatable(p)
+print(mt.__name, mt == getmetatable(p), rawget(mt, "__close") ~= nil)
+mt.__gc, mt.__index = nil, function() return "mine" end
+print(p.mean_velocity > 0, getmetatable(p).__gc)
+print(getmetatable(ava.slope{ angle = 30, height = 1 }).__name)
+p = nil
+collectgarbage()
+"""
+    lines_ok(code, ["avashear.Profile\ttrue\ttrue", "true\tnil",
+                    "avashear.Slope"], cwd=ALLOWED)
+
+
 def t_special_files():
     """A FIFO, a folder and a hard link planted in the allowed folder;
     names that are empty, hold a NUL byte or name the folder itself."""

@@ -58,11 +58,7 @@ endfunction()
 # 1. The engine: random parameter sets to every solver (fuzz_engine.c).
 ava_fuzz_harness(NAME engine REPLAY_LIBS avashear m FUZZ_LIBS avashear_fuzzcov m)
 
-# 2. The Lua binding in sandbox mode (fuzz_lua_sandbox.c, README.md): it
-#    joins here once the sandbox has landed, as
-#      ava_fuzz_harness(NAME lua_sandbox
-#                       REPLAY_LIBS <sandbox library> avashear_lua avashear PkgConfig::LUA
-#                       FUZZ_LIBS   <the same, instrumented>)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_lua_sandbox.cmake)
-  include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz_lua_sandbox.cmake)
-endif()
+# 2. The Lua binding in sandbox mode (fuzz_lua_sandbox.c, README.md): Lua
+#    chunks in the in-process sandbox; the sandbox library and the
+#    instrumented binding are set up in fuzz_lua_sandbox.cmake.
+include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz_lua_sandbox.cmake)
