@@ -3,9 +3,16 @@
  * The paper's Table 1 comes from such fits of the friction b and the
  * production/decay ratio q = beta/(1-alpha).  Here any subset of the
  * parameters below can be freed.  Method: Levenberg-Marquardt from GSL
- * (gsl_multifit_nlinear, trust region with geodesic-free LM steps, central
- * difference Jacobian), the model being the steady solver at the data
- * heights.  Bounds are handled by a change of variable:
+ * (gsl_multifit_nlinear, trust region with geodesic-free LM steps), the
+ * model being the steady solver at the data heights.  The Jacobian comes
+ * from the sensitivities du/dp integrated in the solve's own quadrature:
+ * the derivative of the local shear rate at every node (a difference of
+ * the law at that height, not of the whole solve), and at a change of
+ * state that moves with p, the jump of gdot times the move; du/du0 = 1.
+ * Where that does not apply (an R assumption solved with the flow, the
+ * balance or diffusive one; a node whose state changes under the move
+ * both ways; an unresolved panel) the Jacobian is the central difference
+ * of whole solves.  Bounds are handled by a change of variable:
  *   [lo, hi]:  x = lo + (hi - lo) / (1 + exp(-t))
  *   [lo, inf): x = lo + exp(t)        (-inf, hi]: x = hi - exp(t)
  * and standard errors are mapped back with dx/dt (delta method). */
@@ -52,6 +59,9 @@ typedef struct ava_fit_options {
     double upper[AVA_FIT_NPARAMS];      /* +INFINITY or NaN: unbounded */
     size_t max_iterations;              /* default 200 */
     double xtol, gtol, ftol;            /* GSL driver tolerances */
+    int finite_differences;             /* non-zero: every Jacobian by central
+                                           differences of whole solves (for
+                                           checks); default 0 */
 } ava_fit_options;
 
 ava_fit_options ava_fit_options_defaults(void);
@@ -72,6 +82,9 @@ typedef struct ava_fit_result {
                                    unweighted, as the paper's goodness of fit */
     size_t iterations;
     size_t evaluations;         /* profile solves */
+    size_t jacobians;           /* Jacobians evaluated */
+    size_t sensitivity_jacobians; /* of which from the sensitivities; the
+                                     others by finite differences */
     double rcond;               /* reciprocal condition number of the Jacobian */
     int converged;              /* non-zero when the driver met a tolerance */
     int identifiable;           /* zero when the Jacobian is rank-deficient */

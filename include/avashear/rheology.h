@@ -37,6 +37,20 @@ typedef struct ava_split {
     double random;    /* Phi_r = beta R */
 } ava_split;
 
+/* A split linear in four integrals over the layer (each [0, h] in dz):
+ *   Phi = c.shear_rate int gdot + c.work int S gdot + c.normal_work int N gdot
+ *         + c.rke int R,
+ * with one coefficient per part (viscous, yield, random) in each member. */
+typedef struct ava_split_linear {
+    ava_split shear_rate;    /* coefficients of int gdot dz [Pa] */
+    ava_split work;          /* of int S gdot dz [-] */
+    ava_split normal_work;   /* of int N gdot dz [-] */
+    ava_split rke;           /* of int R dz [1/s] */
+} ava_split_linear;
+
+/* Doubles of per-solve constants a law's prepare() may fill. */
+#define AVA_RHEOLOGY_CACHE 4
+
 typedef struct ava_rheology_type {
     const char *name;        /* short identifier, e.g. "norem" */
     size_t params_size;      /* sizeof the parameter struct */
@@ -72,6 +86,23 @@ typedef struct ava_rheology_type {
      * no motion under the policy (the yield stress; 0 if any stress moves
      * the material).  NULL: found by bisection where needed. */
     double (*yield_stress)(const void *params, double N, double R, ava_policy policy);
+
+    /* Optional, as a pair: constants of the law that do not change within
+     * a solve (for the Norem law 4 m q, and whether its closed form for
+     * n = 1 applies) computed once into cache, and the inverse with them,
+     * which must give exactly what shear_rate gives.  The profile solver
+     * uses them at every height; NULL: it calls shear_rate. */
+    void (*prepare)(const void *params, double cache[AVA_RHEOLOGY_CACHE]);
+    int (*shear_rate_prepared)(const void *params, const double *cache, double S,
+                               double N, double R, ava_policy policy,
+                               ava_local *out, ava_error *err);
+
+    /* Optional. For parameters where the split (eqs. 33-35) is linear in
+     * the integrals of ava_split_linear: fills the coefficients and returns
+     * non-zero, and the solver splits the whole layer at once.  Returns 0
+     * (or NULL hook) where it is not: the solver then sums split over its
+     * quadrature nodes. */
+    int (*split_linear)(const void *params, ava_split_linear *out);
 } ava_rheology_type;
 
 /* A rheology: a type and a pointer to its (caller-owned) parameters. */

@@ -99,4 +99,5 @@ static int custom_describe(const void *vp, char *buf, size_t size)
 const ava_rheology_type ava_custom_type = {
     "custom", sizeof(ava_custom_params), 1,
     custom_check, custom_stress, custom_shear_rate, NULL, NULL, custom_describe, NULL,
+    NULL, NULL, NULL,
 };

@@ -67,6 +67,20 @@ typedef struct model {
     size_t evaluations;
     int status;            /* an interrupt or callback failure stops the fit */
     ava_error *err;
+
+    /* The Jacobian from the sensitivities of the last solve (fit.h). */
+    int sens;              /* R is prescribed and they are not turned off */
+    ava__record rec;       /* the panels of the last solve */
+    int rec_ok;            /* ... which was at t_rec and can serve */
+    gsl_vector *t_rec;
+    double *du;            /* du/dp at the output heights */
+    ava_problem vpb[2];    /* the problem with one parameter moved up, down */
+    ava_norem_params vnorem[2];
+    ava_rke_exponential_params vexpo[2];
+    gsl_multifit_nlinear_fdf fd;   /* f alone: central differences of solves */
+    gsl_vector *work;      /* n, for them */
+    double h_df;           /* relative step of every difference */
+    size_t jacobians, sens_jacobians;
 } model;
 
 /* Bounded parameters live in an unbounded variable t (see fit.h). */
@@ -107,19 +121,26 @@ static double to_t(const model *M, int k, double x)
     return x;
 }
 
-static double *slot(model *M, int p)
+/* Where parameter p lives in a problem and its law and R parameters. */
+static double *slot_in(ava_problem *pb, ava_norem_params *norem, ava_rke_exponential_params *expo,
+                       int p)
 {
     switch (p) {
-    case AVA_FIT_FRICTION: return &M->norem.friction;
-    case AVA_FIT_PRODUCTION_DECAY: return &M->norem.production_decay;
-    case AVA_FIT_VISCOSITY: return &M->norem.viscosity;
-    case AVA_FIT_COHESION: return &M->norem.cohesion;
-    case AVA_FIT_RKE_LEVEL: return isnan(M->expo.base) ? &M->expo.mean : &M->expo.base;
-    case AVA_FIT_RKE_DEPTH: return &M->expo.depth;
-    case AVA_FIT_SLIP: return &M->pb.slip;
-    case AVA_FIT_ANGLE: return &M->pb.slope.angle;
+    case AVA_FIT_FRICTION: return &norem->friction;
+    case AVA_FIT_PRODUCTION_DECAY: return &norem->production_decay;
+    case AVA_FIT_VISCOSITY: return &norem->viscosity;
+    case AVA_FIT_COHESION: return &norem->cohesion;
+    case AVA_FIT_RKE_LEVEL: return isnan(expo->base) ? &expo->mean : &expo->base;
+    case AVA_FIT_RKE_DEPTH: return &expo->depth;
+    case AVA_FIT_SLIP: return &pb->slip;
+    case AVA_FIT_ANGLE: return &pb->slope.angle;
     }
     return NULL;
+}
+
+static double *slot(model *M, int p)
+{
+    return slot_in(&M->pb, &M->norem, &M->expo, p);
 }
 
 /* f_i = (model - data)_i at the parameters t; GSL weights them. */
@@ -131,7 +152,10 @@ static int model_f(const gsl_vector *t, void *vm, gsl_vector *f)
     for (int k = 0; k < M->opt->nfree; k++)
         *slot(M, M->opt->free[k]) = to_x(M, k, gsl_vector_get(t, (size_t)k));
     M->evaluations++;
-    int st = ava_solve(&M->pb, M->prof, &local);
+    int st = M->sens ? ava__solve_recorded(&M->pb, M->prof, &M->rec, &local)
+                     : ava_solve(&M->pb, M->prof, &local);
+    M->rec_ok = M->sens && st == AVA_OK && !M->rec.failed;
+    if (M->rec_ok) gsl_vector_memcpy(M->t_rec, t);
     if (st == AVA_EINTR || st == AVA_ECALLBACK || st == AVA_ENOMEM) {
         /* not a property of the trial point: stop the whole fit */
         if (M->err) *M->err = local;
@@ -144,6 +168,80 @@ static int model_f(const gsl_vector *t, void *vm, gsl_vector *f)
          * shrinks back instead of the iteration stopping. */
         gsl_vector_set(f, i, st ? M->penalty : M->prof->u[M->index[i]] - d->u[i]);
     return GSL_SUCCESS;
+}
+
+/* ---- the Jacobian ------------------------------------------------------ */
+
+/* The scale below which a parameter's difference step does not shrink:
+ * the step is h_df max(|x|, scale) in the parameter's unit. */
+static double step_scale(const model *M, int p)
+{
+    const ava_slope *s = &M->pb.slope;
+    switch (p) {
+    case AVA_FIT_COHESION:   /* the basal shear stress [Pa] */
+        return s->density * s->gravity * s->height * sin(s->angle * AVA_DEG);
+    case AVA_FIT_RKE_DEPTH: return s->height;
+    default: return 1;       /* b [-], q [1/s], m, R [J/m^3], phi [deg] */
+    }
+}
+
+/* J from the sensitivities of the solve recorded at t (fit.h): column k is
+ * du/dx_k at the data heights times dx_k/dt_k. */
+static int sensitivity_jacobian(model *M, const gsl_vector *t, gsl_matrix *J, ava_error *err)
+{
+    const ava_data *d = M->data;
+    for (int k = 0; k < M->opt->nfree; k++) {
+        int p = M->opt->free[k], st;
+        double dxdt = dx_dt(M, k, gsl_vector_get(t, (size_t)k));
+        if (p == AVA_FIT_SLIP) {   /* u = u0 + int gdot, and gdot does not see u0 */
+            for (size_t i = 0; i < d->n; i++) gsl_matrix_set(J, i, (size_t)k, dxdt);
+            continue;
+        }
+        double x = *slot(M, p), up = x + M->h_df * fmax(fabs(x), step_scale(M, p));
+        double step = up - x;      /* exactly the difference of the two doubles */
+        ava__variant var[2];
+        for (int v = 0; v < 2; v++) {
+            M->vpb[v] = M->pb;
+            M->vnorem[v] = M->norem;
+            M->vexpo[v] = M->expo;
+            if (M->pb.rheology.params == &M->norem) M->vpb[v].rheology.params = &M->vnorem[v];
+            if (M->pb.rke.params == &M->expo) M->vpb[v].rke.params = &M->vexpo[v];
+            *slot_in(&M->vpb[v], &M->vnorem[v], &M->vexpo[v], p) = v ? x - step : up;
+            /* R(z) moves only with the exponential assumption's parameters */
+            int same_R = p != AVA_FIT_RKE_LEVEL && p != AVA_FIT_RKE_DEPTH;
+            if (ava__variant_init(&var[v], &M->vpb[v], same_R, err)) return AVA_ENOCONV;
+        }
+        if ((st = ava__sensitivity(&M->rec, M->prof, &var[0], &var[1], step, M->du, err)))
+            return st;
+        for (size_t i = 0; i < d->n; i++)
+            gsl_matrix_set(J, i, (size_t)k, M->du[M->index[i]] * dxdt);
+    }
+    return AVA_OK;
+}
+
+/* GSL's Jacobian callback: from the sensitivities where the last solve was
+ * at t and can serve, else central differences of whole solves with GSL's
+ * step (the weights are applied by GSL, to either). */
+static int model_df(const gsl_vector *t, void *vm, gsl_matrix *J)
+{
+    model *M = vm;
+    ava_error local;
+    M->jacobians++;
+    if (M->rec_ok && gsl_vector_equal(t, M->t_rec)) {
+        int st = sensitivity_jacobian(M, t, J, &local);
+        if (st == AVA_OK) {
+            M->sens_jacobians++;
+            return GSL_SUCCESS;
+        }
+        if (st == AVA_EINTR || st == AVA_ECALLBACK || st == AVA_ENOMEM) {
+            if (M->err) *M->err = local;
+            M->status = st;
+            return GSL_EBADFUNC;
+        }
+    }
+    int gst = gsl_multifit_nlinear_df(M->h_df, GSL_MULTIFIT_NLINEAR_CTRDIFF, t, NULL, &M->fd, NULL,
+                                      J, M->work);
+    return M->status ? GSL_EBADFUNC : gst;
 }
 
 /* ---- checks ------------------------------------------------------------ */
@@ -382,10 +480,18 @@ int ava_fit(const ava_problem *pb, const ava_data *data, const ava_fit_options *
     if ((st = build_heights(&M, pb->slope.height, err))) goto out;
     res->nfree = opt->nfree;
     memcpy(res->free, opt->free, sizeof res->free);
+    /* sensitivities where R is prescribed (not solved with the flow) */
+    M.sens = !opt->finite_differences && !(pb->rke.type && pb->rke.type->solve);
 
     t0 = gsl_vector_alloc(p);
     wts = data->sigma ? gsl_vector_alloc(data->n) : NULL;
-    if (!t0 || (data->sigma && !wts)) { st = ava_error_set(err, AVA_ENOMEM, WHO ": out of memory"); goto out; }
+    M.t_rec = gsl_vector_alloc(p);
+    M.work = gsl_vector_alloc(data->n);
+    M.du = malloc(M.pb.points * sizeof *M.du);
+    if (!t0 || (data->sigma && !wts) || !M.t_rec || !M.work || !M.du) {
+        st = ava_error_set(err, AVA_ENOMEM, WHO ": out of memory");
+        goto out;
+    }
     for (int k = 0; k < opt->nfree; k++) {
         int q = opt->free[k];
         double x = isnan(opt->start[q]) ? *slot(&M, q) : opt->start[q];
@@ -412,6 +518,9 @@ int ava_fit(const ava_problem *pb, const ava_data *data, const ava_fit_options *
     fdf.n = data->n;
     fdf.p = p;
     fdf.params = &M;
+    M.fd = fdf;             /* without df: what gsl_multifit_nlinear_df differences */
+    M.h_df = params.h_df;
+    fdf.df = model_df;
     w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, data->n, p);
     int info = 0, gst = GSL_ENOMEM;
     if (w) {
@@ -426,6 +535,8 @@ int ava_fit(const ava_problem *pb, const ava_data *data, const ava_fit_options *
     if (!w) { st = ava_error_set(err, AVA_ENOMEM, WHO ": out of memory for the GSL workspace"); goto out; }
     res->iterations = gsl_multifit_nlinear_niter(w);
     res->evaluations = M.evaluations;
+    res->jacobians = M.jacobians;
+    res->sensitivity_jacobians = M.sens_jacobians;
     /* GSL_ENOPROG: no step lowers the cost any more, which for a zero
      * residual or a noise floor is convergence to machine precision. */
     res->converged = gst == GSL_SUCCESS || gst == GSL_ENOPROG;
@@ -440,6 +551,13 @@ int ava_fit(const ava_problem *pb, const ava_data *data, const ava_fit_options *
     else
         snprintf(res->message, sizeof res->message, "did not converge: %s after %zu iterations",
                  gsl_strerror(gst), res->iterations);
+    if (!isfinite(res->chi2)) {
+        /* residuals beyond 1e154 m/s: their squares leave double range */
+        st = ava_error_set(err, AVA_EINVAL,
+                           WHO ": chi2 = %g: the residuals leave the range of double precision "
+                           "(a data value or parameter is too extreme)", res->chi2);
+        goto out;
+    }
     st = res->converged ? AVA_OK : ava_error_set(err, AVA_ENOCONV, WHO ": %s", res->message);
 out:
     if (w) gsl_multifit_nlinear_free(w);
@@ -448,5 +566,9 @@ out:
     ava_profile_free(M.prof);
     free(M.heights);
     free(M.index);
+    ava__record_free(&M.rec);
+    gsl_vector_free(M.t_rec);
+    gsl_vector_free(M.work);
+    free(M.du);
     return st;
 }

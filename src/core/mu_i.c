@@ -4,6 +4,7 @@
  *   I = gdot d / sqrt(N / rho_p)
  * (GDR MiDi 2004; Jop, Forterre & Pouliquen 2006).  R does not enter. */
 #include <stdio.h>
+#include <string.h>
 #include "internal.h"
 
 #define WHO "mu_i"
@@ -73,6 +74,15 @@ static void mu_i_split(const void *vp, double S, double N, double R,
     out->random = 0;
 }
 
+/* The same over the layer: Phi_n = int S gdot, linear in it. */
+static int mu_i_split_linear(const void *vp, ava_split_linear *out)
+{
+    (void)vp;
+    memset(out, 0, sizeof *out);
+    out->work.yield = 1;
+    return 1;
+}
+
 static int mu_i_describe(const void *vp, char *buf, size_t size)
 {
     const ava_mu_i_params *p = vp;
@@ -92,4 +102,5 @@ static double mu_i_yield(const void *vp, double N, double R, ava_policy policy)
 const ava_rheology_type ava_mu_i_type = {
     "mu_i", sizeof(ava_mu_i_params), 0,
     mu_i_check, mu_i_stress, mu_i_shear_rate, NULL, mu_i_split, mu_i_describe, mu_i_yield,
+    NULL, NULL, mu_i_split_linear,
 };

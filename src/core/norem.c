@@ -7,6 +7,7 @@
  * For n != 1 the same completion of the square with X_v = gdot^((n+1)/2)
  * gives the exponent (n-1)/2: the kit's extension (physics.md 2.1). */
 #include <stdio.h>
+#include <string.h>
 #include "internal.h"
 
 #define WHO "rheology"
@@ -95,24 +96,46 @@ static int norem_check(const void *vp, ava_error *err)
     return ava__check_nonnegative(WHO, "production_decay", p->production_decay, "1/s", err);
 }
 
-/* Yield stress Y = a + b N^k [Pa]; k = 1 without pow, it is the hot path. */
-static double yield_stress(const ava_norem_params *p, double N)
+/* Yield stress Y = a + b N^k [Pa] (eq. 30); k = 1 without pow, it is the
+ * hot path. */
+static inline double yield_linear(const ava_norem_params *p, double N)
 {
-    if (p->friction == 0) return p->cohesion;
-    return p->cohesion + p->friction * (p->friction_exponent == 1 ? N : pow(N, p->friction_exponent));
+    return p->friction == 0 ? p->cohesion : p->cohesion + p->friction * N;
 }
 
-/* 2 sqrt(m q R) [Pa s^((n-1)/2)], the coefficient of tau_R. */
-static double thinning_coefficient(const ava_norem_params *p, double R)
+static double yield_stress(const ava_norem_params *p, double N)
 {
+    if (p->friction == 0 || p->friction_exponent == 1) return yield_linear(p, N);
+    return p->cohesion + p->friction * pow(N, p->friction_exponent);
+}
+
+/* The constants of a solve (the law's cache): 4 m q [Pa s^(n-1)] with
+ * q = beta/(1-alpha), so that the coefficient of tau_R costs one product
+ * and one root per height, and whether the law is the paper's case n = 1
+ * with a linear yield stress (k = 1 or b = 0), inverted in closed form. */
+enum { K_4MQ, K_LINEAR };
+
+static void norem_prepare(const void *vp, double cache[AVA_RHEOLOGY_CACHE])
+{
+    const ava_norem_params *p = vp;
     double q = ava_norem_production_decay(p);
-    return (R > 0 && q > 0) ? 2 * sqrt(p->viscosity * q * R) : 0;
+    cache[K_4MQ] = q > 0 ? 4 * (p->viscosity * q) : 0;
+    cache[K_LINEAR] = p->exponent == 1 && (p->friction == 0 || p->friction_exponent == 1);
+}
+
+/* 2 sqrt(m q R) [Pa s^((n-1)/2)], the coefficient of tau_R (eqs. 36, 37),
+ * as sqrt(4 m q R): the same double, the factor 4 being exact. */
+static inline double thinning_coefficient(const double *cache, double R)
+{
+    return (R > 0 && cache[K_4MQ] > 0) ? sqrt(cache[K_4MQ] * R) : 0;
 }
 
 static int norem_stress(const void *vp, double gdot, double N, double R, double *S)
 {
     const ava_norem_params *p = vp;
-    double n = p->exponent, c = thinning_coefficient(p, R);
+    double cache[AVA_RHEOLOGY_CACHE];
+    norem_prepare(vp, cache);
+    double n = p->exponent, c = thinning_coefficient(cache, R);
     double tau_R = c == 0 ? 0 : c * (n == 1 ? 1 : pow(gdot, 0.5 * (n - 1)));
     *S = yield_stress(p, N) + p->viscosity * pow(gdot, n) - tau_R;
     return AVA_OK;
@@ -143,38 +166,20 @@ static int inv_root_above(const inv_ctx *k, double lo, double *x)
     return ava__brent(inv_residual, (void *)k, lo, hi, flo, fhi, 1e-15 * hi, x);
 }
 
-static int refuse(ava_error *err, double S, double Y, double R)
+static AVA_NOINLINE int refuse(ava_error *err, double S, double Y, double R)
 {
     return ava_error_set(err, AVA_EMPRIME,
                          "m' > m: S = %g Pa is below the yield stress %g Pa, yet R = %g J/m^3 "
                          "would make the layer flow with m' > m (policy 'error')", S, Y, R);
 }
 
-static int norem_shear_rate(const void *vp, double S, double N, double R,
-                            ava_policy policy, ava_local *out, ava_error *err)
+/* n != 1: f(x) = m x^n - c x^((n-1)/2) - D by a bracketing root find.  Out
+ * of line, so that the closed form of n = 1 stays a leaf call. */
+static AVA_NOINLINE int shear_rate_power(const ava_norem_params *p, double c, double S,
+                                         double Y, double R, ava_policy policy,
+                                         ava_local *out, ava_error *err)
 {
-    const ava_norem_params *p = vp;
-    double m = p->viscosity, n = p->exponent;
-    double Y = yield_stress(p, N), D = S - Y;
-    double c = thinning_coefficient(p, R);
-
-    out->shear_rate = 0;
-    out->mprime = 0;
-    out->state = AVA_STATE_RIGID;      /* until a positive shear rate is found */
-
-    if (n == 1) {   /* closed form, the paper's law (physics.md 2.2) */
-        double g = (D + c) / m;
-        if (g <= 0) return AVA_OK;
-        if (D < 0) {
-            if (policy == AVA_POLICY_CLIP) return AVA_OK;
-            if (policy == AVA_POLICY_ERROR) return refuse(err, S, Y, R);
-        }
-        out->state = D < 0 ? AVA_STATE_OVERTHIN : AVA_STATE_SHEARED;
-        out->shear_rate = g;
-        out->mprime = c / g;
-        return AVA_OK;
-    }
-
+    double m = p->viscosity, n = p->exponent, D = S - Y;
     inv_ctx k = { m, n, c, D };
     double x = 0;
     int st;
@@ -220,6 +225,59 @@ static int norem_shear_rate(const void *vp, double S, double N, double R,
     return AVA_OK;
 }
 
+/* n = 1: S = Y + m gdot - c (eqs. 32, 36, 37) in closed form, gdot =
+ * max(0, (D + c)/m) with D = S - Y (physics.md 2.2). */
+static inline int shear_rate_newtonian(const ava_norem_params *p, double c, double S, double Y,
+                                       double R, ava_policy policy, ava_local *out,
+                                       ava_error *err)
+{
+    double D = S - Y, g = (D + c) / p->viscosity;
+    /* moves where g > 0, below the yield stress (m' > m) only if allowed */
+    int moves = !(g <= 0) && (D >= 0 || (policy != AVA_POLICY_CLIP && policy != AVA_POLICY_ERROR));
+    if (moves) {
+        out->shear_rate = g;
+        out->mprime = c / g;
+        out->state = D < 0 ? AVA_STATE_OVERTHIN : AVA_STATE_SHEARED;
+        return AVA_OK;
+    }
+    out->shear_rate = 0;
+    out->mprime = 0;
+    out->state = AVA_STATE_RIGID;
+    if (!(g <= 0) && policy == AVA_POLICY_ERROR) return refuse(err, S, Y, R);
+    return AVA_OK;
+}
+
+/* Any n and k. */
+static AVA_NOINLINE int shear_rate_general(const ava_norem_params *p, const double *cache,
+                                           double S, double N, double R, ava_policy policy,
+                                           ava_local *out, ava_error *err)
+{
+    double Y = yield_stress(p, N), c = thinning_coefficient(cache, R);
+    if (p->exponent == 1) return shear_rate_newtonian(p, c, S, Y, R, policy, out, err);
+    out->shear_rate = 0;
+    out->mprime = 0;
+    out->state = AVA_STATE_RIGID;      /* until a positive shear rate is found */
+    return shear_rate_power(p, c, S, Y, R, policy, out, err);
+}
+
+/* The hot path of the profile solver: n = 1 and a linear yield stress. */
+static int norem_shear_rate_prepared(const void *vp, const double *cache, double S, double N,
+                                     double R, ava_policy policy, ava_local *out, ava_error *err)
+{
+    const ava_norem_params *p = vp;
+    if (!cache[K_LINEAR]) return shear_rate_general(p, cache, S, N, R, policy, out, err);
+    return shear_rate_newtonian(p, thinning_coefficient(cache, R), S, yield_linear(p, N), R,
+                                policy, out, err);
+}
+
+static int norem_shear_rate(const void *vp, double S, double N, double R,
+                            ava_policy policy, ava_local *out, ava_error *err)
+{
+    double cache[AVA_RHEOLOGY_CACHE];
+    norem_prepare(vp, cache);
+    return norem_shear_rate_prepared(vp, cache, S, N, R, policy, out, err);
+}
+
 /* Roots of R = ratio S gdot for n = 1 in closed form (physics.md 3.5):
  * with x = sqrt(R), x^2 - 2 A x - B = 0, A = ratio S sqrt(m q)/m,
  * B = ratio S D/m. */
@@ -250,16 +308,44 @@ static int norem_balance(const void *vp, double S, double N, double ratio,
 /* eqs. 33-35: Phi_v = (1-alpha)(m - m') gdot^(n+1) = (1-alpha)(S - Y) gdot,
  * Phi_n = (1-alpha) Y gdot, Phi_r = beta R.  With only q known the split
  * is the one for alpha = 0, beta = q. */
+static void split_rates(const ava_norem_params *p, double *alpha, double *beta)
+{
+    *alpha = isnan(p->alpha) ? 0 : p->alpha;
+    *beta = isnan(p->beta) ? ava_norem_production_decay(p) : p->beta;
+}
+
 static void norem_split(const void *vp, double S, double N, double R,
                         const ava_local *loc, ava_split *out)
 {
     const ava_norem_params *p = vp;
-    double alpha = isnan(p->alpha) ? 0 : p->alpha;
-    double beta = isnan(p->beta) ? ava_norem_production_decay(p) : p->beta;
+    double alpha, beta;
+    split_rates(p, &alpha, &beta);
     double Y = yield_stress(p, N), g = loc->shear_rate;
     out->viscous = g > 0 ? (1 - alpha) * (S - Y) * g : 0;   /* rigid: no work, even if Y = inf */
     out->yield = g > 0 ? (1 - alpha) * Y * g : 0;
     out->random = beta * R;
+}
+
+/* The same split over the layer.  With Y = a + b N (k = 1, or b = 0) it is
+ * linear in the profile's integrals: int Phi_n = (1-alpha)(a int gdot +
+ * b int N gdot), int Phi_v = (1-alpha) int S gdot - int Phi_n, int Phi_r =
+ * beta int R (rigid heights have gdot = 0 and add nothing to any of them).
+ * Y = a + b N^k with k != 1 needs the nodes. */
+static int norem_split_linear(const void *vp, ava_split_linear *out)
+{
+    const ava_norem_params *p = vp;
+    double alpha, beta;
+    if (p->friction != 0 && p->friction_exponent != 1) return 0;
+    split_rates(p, &alpha, &beta);
+    double c = 1 - alpha;
+    memset(out, 0, sizeof *out);
+    out->work.viscous = c;
+    out->shear_rate.viscous = -c * p->cohesion;
+    out->shear_rate.yield = c * p->cohesion;
+    out->normal_work.viscous = -c * p->friction;
+    out->normal_work.yield = c * p->friction;
+    out->rke.random = beta;
+    return 1;
 }
 
 static const char *law_name(const ava_norem_params *p, double q)
@@ -300,7 +386,9 @@ static int norem_describe(const void *vp, char *buf, size_t size)
 static double norem_yield(const void *vp, double N, double R, ava_policy policy)
 {
     const ava_norem_params *p = vp;
-    double Y = yield_stress(p, N), c = thinning_coefficient(p, R), n = p->exponent;
+    double cache[AVA_RHEOLOGY_CACHE];
+    norem_prepare(vp, cache);
+    double Y = yield_stress(p, N), c = thinning_coefficient(cache, R), n = p->exponent;
     if (policy != AVA_POLICY_ALLOW || c == 0) return Y;
     if (n == 1) return fmax(Y - c, 0);
     if (n < 1) return 0;
@@ -311,5 +399,5 @@ static double norem_yield(const void *vp, double N, double R, ava_policy policy)
 const ava_rheology_type ava_norem_type = {
     "norem", sizeof(ava_norem_params), 1,
     norem_check, norem_stress, norem_shear_rate, norem_balance, norem_split,
-    norem_describe, norem_yield,
+    norem_describe, norem_yield, norem_prepare, norem_shear_rate_prepared, norem_split_linear,
 };

@@ -103,14 +103,14 @@ static int exponential_prepare(const void *vp, double h, double *cache, ava_erro
     const ava_rke_exponential_params *p = vp;
     (void)err;
     cache[0] = isnan(p->base) ? ava_rke_exponential_base(p->mean, p->depth, h) : p->base;
-    cache[1] = 1 / p->depth;
+    cache[1] = -1 / p->depth;
     return AVA_OK;
 }
 
 static int exponential_value(const void *vp, const double *cache, double z, double *R)
 {
     (void)vp;
-    *R = cache[0] * exp(-z * cache[1]);
+    *R = cache[0] * exp(z * cache[1]);   /* eq. 49 */
     return AVA_OK;
 }
 

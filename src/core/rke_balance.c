@@ -56,9 +56,9 @@ typedef struct eval_ctx {
     int branch;
 } eval_ctx;
 
-static int eval_balance(void *vctx, const ava__flow *f, double z, ava__node *nd, ava_error *err)
+static int eval_balance_at(const eval_ctx *c, const ava__flow *f, double z, ava__node *nd,
+                           ava_error *err)
 {
-    const eval_ctx *c = vctx;
     const ava_rheology *r = &f->pb->rheology;
     roots_at ra;
     int st;
@@ -84,6 +84,16 @@ static int eval_balance(void *vctx, const ava__flow *f, double z, ava__node *nd,
     if (nd->R > 0 && isnan(ra.sheared))   /* a thinned root: let it flow */
         return r->type->shear_rate(r->params, nd->S, nd->N, nd->R, AVA_POLICY_ALLOW, &nd->loc, err);
     return ava__invert(f, nd, err);
+}
+
+static int eval_balance(void *vctx, const ava__flow *f, const double *z, size_t n,
+                        ava__node *nd, ava_error *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        int st = eval_balance_at(vctx, f, z[i], &nd[i], err);
+        if (st) return st;
+    }
+    return AVA_OK;
 }
 
 static int balance_branches(const ava_problem *pb, int *count, ava_error *err)
@@ -120,7 +130,7 @@ static int balance_solve(const ava_problem *pb, int branch, ava_profile *out, av
     if (branch < 0 || branch >= count)
         return ava_error_set(err, AVA_EINVAL, WHO ": branch = %d is outside [0, %d]", branch, count - 1);
     ava__flow_init(&f, pb);
-    if ((st = ava__integrate(&f, eval_balance, &c, NULL, 0, out, err))) return st;
+    if ((st = ava__integrate(&f, eval_balance, &c, NULL, 0, out, NULL, err))) return st;
     out->branch = branch;
     return AVA_OK;
 }

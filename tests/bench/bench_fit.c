@@ -3,11 +3,14 @@
  * (as tests/c/test_fit.c: Table 1's six rows at 18 deg, sensors at
  * z_i = h (i + 1/2)/50, start b = 0.8 b_true + 0.02, q = 1.3 q_true).
  *
- *   bench_fit [data=FILE] [min_time=S]
+ *   bench_fit [data=FILE] [min_time=S] [differences=1]
  *
  * Prints one JSON object per row (seconds per fit, averaged over enough
- * repeated fits to last min_time/6; the fitted values; the work counters).  data=FILE writes the
- * synthetic data and the starts for bench.py's curve_fit reference. */
+ * repeated fits to last min_time/6; the fitted values; the work counters:
+ * solves, Jacobians and how many of them came from the sensitivities).
+ * data=FILE writes the synthetic data and the starts for bench.py's
+ * curve_fit reference.  differences=1: every Jacobian by central
+ * differences of whole solves (the former method), for comparison. */
 #include "bench_common.h"
 
 #define ANGLE 18.0
@@ -17,9 +20,11 @@ int main(int argc, char **argv)
 {
     const char *data_path = NULL;
     double min_time = 0.5;
+    int differences = 0;
     for (int i = 1; i < argc; i++) {
         if (!strncmp(argv[i], "data=", 5)) data_path = argv[i] + 5;
         else if (!strncmp(argv[i], "min_time=", 9)) min_time = atof(argv[i] + 9);
+        else if (!strncmp(argv[i], "differences=", 12)) differences = atoi(argv[i] + 12);
         else { fprintf(stderr, "bench_fit: unknown option %s\n", argv[i]); return 2; }
     }
     vdls_row rows[8];
@@ -50,6 +55,7 @@ int main(int argc, char **argv)
         o.free[1] = AVA_FIT_PRODUCTION_DECAY;
         o.start[AVA_FIT_FRICTION] = 0.8 * r->friction + 0.02;
         o.start[AVA_FIT_PRODUCTION_DECAY] = 1.3 * r->production_decay;
+        o.finite_differences = differences;
         if (df)
             for (int i = 0; i < SENSORS; i++)
                 fprintf(df, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k + 1,
@@ -71,9 +77,11 @@ int main(int argc, char **argv)
         double t = (bench_now() - t0) / reps;
         printf("{\"mode\": \"fit\", \"row\": %d, \"avalanche\": %d, \"seconds\": %.9g, "
                "\"repeats\": %d, \"b\": %.17g, \"q\": %.17g, \"b_true\": %.17g, \"q_true\": %.17g, "
-               "\"iterations\": %zu, \"solves\": %zu, \"points\": %d}\n",
+               "\"iterations\": %zu, \"solves\": %zu, \"jacobians\": %zu, "
+               "\"sensitivity_jacobians\": %zu, \"points\": %d}\n",
                k + 1, r->avalanche, t, reps, res.values[0], res.values[1],
-               r->friction, r->production_decay, res.iterations, res.evaluations, SENSORS);
+               r->friction, r->production_decay, res.iterations, res.evaluations, res.jacobians,
+               res.sensitivity_jacobians, SENSORS);
         fflush(stdout);
     }
     if (df) fclose(df);

@@ -49,6 +49,34 @@ static void check_split(const ava_problem *pb, double alpha, double beta)
     ava_profile_free(prof);
 }
 
+/* The split of the whole layer from the profile's integrals (the law's
+ * split_linear hook) against the split summed over the quadrature nodes
+ * (its split hook, which the solver uses where split_linear is missing):
+ * the same integrals, up to rounding. */
+static void check_split_layer(const char *label, const ava_problem *pb)
+{
+    ava_rheology_type nodes = *pb->rheology.type;
+    ava_problem pn = *pb;
+    ava_profile *a = ava_profile_alloc(pb->points), *b = ava_profile_alloc(pb->points);
+    ava_error err;
+    nodes.split_linear = NULL;
+    pn.rheology.type = &nodes;
+    if (CHECK(a && b && pb->rheology.type->split_linear) &&
+        CHECK_STATUS(ava_solve(pb, a, &err), AVA_OK, &err) &&
+        CHECK_STATUS(ava_solve(&pn, b, &err), AVA_OK, &err)) {
+        double scale = fabs(b->dissipation_viscous) + fabs(b->dissipation_yield) +
+                       fabs(b->dissipation_random);
+        printf("%-34s split viscous %.10g yield %.10g random %.10g W/m^2\n", label,
+               a->dissipation_viscous, a->dissipation_yield, a->dissipation_random);
+        CHECK_ABS(a->dissipation_viscous, b->dissipation_viscous, 1e-13 * scale);
+        CHECK_ABS(a->dissipation_yield, b->dissipation_yield, 1e-13 * scale);
+        CHECK_ABS(a->dissipation_random, b->dissipation_random, 1e-13 * scale);
+        CHECK(a->dissipation == b->dissipation && a->mean_velocity == b->mean_velocity);
+    }
+    ava_profile_free(a);
+    ava_profile_free(b);
+}
+
 static int norem_callback(void *ud, double gdot, double N, double R,
                           double *S)
 {
@@ -187,6 +215,35 @@ int main(void)
         pb.rke.type = &ava_rke_diffusive_type;
         pb.rke.params = &dif;
         check_invariant("diffusive R, slip", &pb);
+    }
+    { /* the layer split against the node sum: every Norem preset, alpha
+       * and beta, a plug, m' > m under ALLOW, slip; and mu(I) */
+        ava_norem_params laws[4];
+        static const double tz[] = {0.0, 0.1, 0.4, 2.0};
+        static const double tv[] = {3000.0, 1500.0, 0.0, 0.0};
+        ava_rke_table_params t = {4, tz, tv};
+        ava_rke_exponential_params e = vdls_rke(&rows[1]);
+        ava_mu_i_params mu = ava_mu_i_defaults();
+        laws[0] = ava_bingham_defaults();
+        laws[1] = ava_coulomb_viscous_defaults();
+        laws[2] = vdls_rheology(&rows[1]);
+        laws[2].cohesion = 150.0;
+        laws[2].alpha = 0.25;
+        laws[2].beta = 0.75 * rows[1].production_decay;
+        laws[2].production_decay = NAN;
+        laws[3] = ava_buser_bartelt_defaults();
+        laws[3].friction = 0.6;     /* tan(30 deg) < b: m' > m where R > 0 */
+        for (int i = 0; i < 4; i++) {
+            pb = problem_make(i == 1 ? 20.0 : 30.0, 2.0, &ava_norem_type, &laws[i],
+                              i == 2 ? &ava_rke_exponential_type : &ava_rke_table_type,
+                              i == 2 ? (const void *)&e : (const void *)&t);
+            pb.slip = 0.3 * i;
+            pb.policy = i == 3 ? AVA_POLICY_ALLOW : AVA_POLICY_CLIP;
+            snprintf(label, sizeof label, "layer split, law %d", i);
+            check_split_layer(label, &pb);
+        }
+        pb = problem_make(25.0, 2.0, &ava_mu_i_type, &mu, NULL, NULL);
+        check_split_layer("layer split, mu(I)", &pb);
     }
     return check_summary("test_energy");
 }

@@ -249,9 +249,55 @@ static void cohesion_case(void)
     ava_profile_free(prof);
 }
 
+/* The prepared inverse (the per-solve constants of the law, used by the
+ * profile solver) gives exactly what the plain hook gives, under every
+ * policy, on both sides of the yield stress and with and without R. */
+static void prepared_case(void)
+{
+    ava_norem_params laws[5];
+    laws[0] = ava_buser_bartelt_defaults();
+    laws[1] = ava_bingham_defaults();
+    laws[2] = ava_buser_bartelt_defaults();
+    laws[2].cohesion = 300.0;
+    laws[2].alpha = 0.3;
+    laws[2].beta = 0.6;
+    laws[2].production_decay = NAN;
+    laws[3] = ava_bagnold_defaults();     /* n = 2 with R: the root find */
+    laws[3].production_decay = 0.8;
+    laws[4] = ava_buser_bartelt_defaults();
+    laws[4].friction_exponent = 1.2;      /* Y = a + b N^k with pow */
+    const ava_rheology_type *t = &ava_norem_type;
+    int mismatches = 0, cases = 0;
+    if (!CHECK(t->prepare && t->shear_rate_prepared))
+        return;
+    for (int l = 0; l < 5; l++) {
+        double cache[AVA_RHEOLOGY_CACHE];
+        t->prepare(&laws[l], cache);
+        for (int pol = AVA_POLICY_CLIP; pol <= AVA_POLICY_ERROR; pol++)
+            for (int i = 0; i < 40; i++) {
+                double N = 200.0 * i, S = (0.1 + 0.02 * i) * N + 50.0 * (i % 7) - 150.0;
+                double R = (i % 3) ? 10.0 * i * i : 0.0;
+                ava_local a, b;
+                ava_error ea, eb;
+                int sa = t->shear_rate(&laws[l], S, N, R, (ava_policy)pol, &a, &ea);
+                int sb = t->shear_rate_prepared(&laws[l], cache, S, N, R, (ava_policy)pol, &b, &eb);
+                cases++;
+                if (sa != sb || (sa == AVA_OK && (a.shear_rate != b.shear_rate ||
+                                                  a.mprime != b.mprime || a.state != b.state))) {
+                    mismatches++;
+                    printf("law %d policy %d S %g N %g R %g: status %d/%d gdot %.17g/%.17g\n", l, pol,
+                           S, N, R, sa, sb, a.shear_rate, b.shear_rate);
+                }
+            }
+    }
+    printf("prepared vs plain inverse: %d of %d cases differ\n", mismatches, cases);
+    CHECK_INT(mismatches, 0);
+}
+
 int main(void)
 {
     coulomb_case();
     cohesion_case();
+    prepared_case();
     return check_summary("test_policy");
 }
