@@ -31,17 +31,6 @@ ava_column_params ava_column_defaults(void)
     return p;
 }
 
-/* Rates and material constants that may be 0 (the process is off) or else
- * must lie in the span the slope's magnitudes have: beyond it products
- * such as k/dz or rho c overflow or underflow. */
-static int check_span0(const char *name, double v, const char *unit, ava_error *err)
-{
-    int st = ava__check_nonnegative(WHO, name, v, unit, err);
-    if (st || v == 0 || (v >= 1e-12 && v <= 1e12)) return st;
-    return ava_error_set(err, AVA_EINVAL, WHO ": %s = %g %s is outside 0 or [1e-12, 1e+12] %s", name, v,
-                         unit, unit);
-}
-
 static int check_bc(const char *name, const ava_bc *bc, const char *unit, int nonnegative,
                     ava_error *err)
 {
@@ -65,9 +54,12 @@ int ava_column_check(const ava_column_params *p, ava_error *err)
     if (!p) return ava_error_set(err, AVA_EINVAL, WHO ": no parameters given");
     if ((st = ava_slope_check(&p->slope, err)) || (st = ava_rheology_check(&p->rheology, err)) ||
         (st = ava__check_range_half(WHO, "alpha", p->alpha, 0, 1, "", err)) ||
-        (st = check_span0("beta", p->beta, "1/s", err)) ||
-        (st = check_span0("diffusivity", p->diffusivity, "m^2/s", err)) ||
-        (st = check_span0("conductivity", p->conductivity, "W/(m K)", err)) ||
+        (st = ava__check_nonnegative(WHO, "beta", p->beta, "1/s", err)) ||
+        (st = ava__check_span0(WHO, "beta", p->beta, "1/s", err)) ||
+        (st = ava__check_nonnegative(WHO, "diffusivity", p->diffusivity, "m^2/s", err)) ||
+        (st = ava__check_span0(WHO, "diffusivity", p->diffusivity, "m^2/s", err)) ||
+        (st = ava__check_nonnegative(WHO, "conductivity", p->conductivity, "W/(m K)", err)) ||
+        (st = ava__check_span0(WHO, "conductivity", p->conductivity, "W/(m K)", err)) ||
         (st = ava__check_span(WHO, "heat_capacity", p->heat_capacity, "J/(kg K)", err)) ||
         (st = check_bc("rke base", &p->rke_base, "J/m^3", 1, err)) ||
         (st = check_bc("rke top", &p->rke_top, "J/m^3", 1, err)) ||
@@ -83,7 +75,8 @@ int ava_column_check(const ava_column_params *p, ava_error *err)
         if (!(fabs(p->slip) <= 1e12))   /* beyond it rho u^2 overflows */
             return ava_error_set(err, AVA_EINVAL, WHO ": slip = %g m/s is outside [-1e+12, 1e+12] m/s", p->slip);
     } else if (p->basal_law == 1) {
-        if ((st = check_span0("basal_friction", p->basal_friction, "", err)) ||
+        if ((st = ava__check_nonnegative(WHO, "basal_friction", p->basal_friction, "", err)) ||
+            (st = ava__check_span0(WHO, "basal_friction", p->basal_friction, "", err)) ||
             (st = ava__check_span(WHO, "basal_viscosity", p->basal_viscosity, "Pa s/m", err)))
             return st;
     } else {
@@ -657,6 +650,13 @@ static int finish_step(col *c, double dt)
     diffuse(c, dt, p->conductivity / rc, 0, &p->heat_base, &p->heat_top, rc, c->phin, c->src, c->phi,
             &ib, &it);
     c->hin += dt * (ib + it);
+    for (size_t j = 0; j < M; j++)
+        if (!isfinite(c->R[j]) || !isfinite(c->phi[j]))
+            return ava_error_set(c->err, AVA_EINVAL,
+                                 WHO ": the %s leaves the range of double precision in cell %zu "
+                                 "(R = %g J/m^3, heat = %g J/m^3): some parameter is too extreme",
+                                 isfinite(c->R[j]) ? "heat" : "random kinetic energy", j + 1, c->R[j],
+                                 c->phi[j]);
     return AVA_OK;
 }
 

@@ -26,6 +26,11 @@ int ava__check_nonnegative(const char *who, const char *name, double v,
  * products stay far from double's limits. */
 int ava__check_span(const char *who, const char *name, double v, const char *unit,
                     ava_error *err);
+/* v = 0 (the process is off) or within [1e-12, 1e12] */
+int ava__check_span0(const char *who, const char *name, double v, const char *unit,
+                     ava_error *err);
+int ava__check_range_closed(const char *who, const char *name, double v,
+                            double lo, double hi, const char *unit, ava_error *err);
 int ava__check_range_open(const char *who, const char *name, double v,
                           double lo, double hi, const char *unit,
                           ava_error *err);   /* lo < v < hi */

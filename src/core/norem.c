@@ -69,12 +69,19 @@ static int norem_check(const void *vp, ava_error *err)
 {
     const ava_norem_params *p = vp;
     int st;
+    /* Magnitudes are bounded where their powers and products would leave
+     * double precision (fuzz findings F1, F8): exponents within [0.05, 20],
+     * the stress and rate constants within [1e-12, 1e12] (or 0). */
     if ((st = ava__check_nonnegative(WHO, "cohesion", p->cohesion, "Pa", err)) ||
+        (st = ava__check_span0(WHO, "cohesion", p->cohesion, "Pa", err)) ||
         (st = ava__check_nonnegative(WHO, "friction", p->friction, "", err)) ||
+        (st = ava__check_span0(WHO, "friction", p->friction, "", err)) ||
         (st = ava__check_positive(WHO, "friction_exponent", p->friction_exponent, "", err)) ||
+        (st = ava__check_range_closed(WHO, "friction_exponent", p->friction_exponent, 0.05, 20, "", err)) ||
         (st = ava__check_positive(WHO, "exponent", p->exponent, "", err)) ||
-        (st = ava__check_positive(WHO, "viscosity", p->viscosity,
-                                  p->exponent == 1 ? "Pa s" : "Pa s^n", err)))
+        (st = ava__check_range_closed(WHO, "exponent", p->exponent, 0.05, 20, "", err)) ||
+        (st = ava__check_positive(WHO, "viscosity", p->viscosity, p->exponent == 1 ? "Pa s" : "Pa s^n", err)) ||
+        (st = ava__check_span(WHO, "viscosity", p->viscosity, p->exponent == 1 ? "Pa s" : "Pa s^n", err)))
         return st;
     int has_a = !isnan(p->alpha), has_b = !isnan(p->beta);
     if (has_a != has_b)
@@ -83,9 +90,11 @@ static int norem_check(const void *vp, ava_error *err)
                              has_a ? "alpha" : "beta", has_a ? "beta" : "alpha");
     if (has_a) {
         if ((st = ava__check_range_half(WHO, "alpha", p->alpha, 0, 1, "", err)) ||
-            (st = ava__check_nonnegative(WHO, "beta", p->beta, "1/s", err)))
+            (st = ava__check_nonnegative(WHO, "beta", p->beta, "1/s", err)) ||
+            (st = ava__check_span0(WHO, "beta", p->beta, "1/s", err)))
             return st;
         double q = p->beta / (1 - p->alpha);
+        if ((st = ava__check_span0(WHO, "production_decay = beta/(1-alpha)", q, "1/s", err))) return st;
         if (!isnan(p->production_decay) &&
             fabs(p->production_decay - q) > 1e-12 * fmax(q, 1e-300))
             return ava_error_set(err, AVA_EINVAL,
@@ -93,7 +102,8 @@ static int norem_check(const void *vp, ava_error *err)
                                  "give one or the other", p->production_decay, q);
         return AVA_OK;
     }
-    return ava__check_nonnegative(WHO, "production_decay", p->production_decay, "1/s", err);
+    if ((st = ava__check_nonnegative(WHO, "production_decay", p->production_decay, "1/s", err))) return st;
+    return ava__check_span0(WHO, "production_decay", p->production_decay, "1/s", err);
 }
 
 /* Yield stress Y = a + b N^k [Pa] (eq. 30); k = 1 without pow, it is the

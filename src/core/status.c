@@ -76,6 +76,23 @@ int ava__check_span(const char *who, const char *name, double v, const char *uni
                          who, name, shown(v), sp(unit), unit, sp(unit), unit);
 }
 
+int ava__check_span0(const char *who, const char *name, double v, const char *unit,
+                     ava_error *err)
+{
+    if (v == 0 || (v >= 1e-12 && v <= 1e12)) return AVA_OK;
+    return ava_error_set(err, AVA_EINVAL, "%s: %s = %g%s%s is outside 0 or [1e-12, 1e+12]%s%s",
+                         who, name, shown(v), sp(unit), unit, sp(unit), unit);
+}
+
+int ava__check_range_closed(const char *who, const char *name, double v,
+                            double lo, double hi, const char *unit,
+                            ava_error *err)
+{
+    if (isfinite(v) && v >= lo && v <= hi) return AVA_OK;
+    return ava_error_set(err, AVA_EINVAL, "%s: %s = %g%s%s is outside [%g, %g]%s%s",
+                         who, name, shown(v), sp(unit), unit, lo, hi, sp(unit), unit);
+}
+
 int ava__check_range_open(const char *who, const char *name, double v,
                           double lo, double hi, const char *unit,
                           ava_error *err)

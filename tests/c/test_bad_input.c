@@ -240,6 +240,13 @@ static void norem(void)
     BAD("viscosity", "Pa s", norem.viscosity, 0.0, -200.0, NAN, INFINITY);
     BAD("exponent", NULL, norem.exponent, 0.0, -1.0, NAN, INFINITY);
     BAD("production_decay", "1/s", norem.production_decay, -1.0, INFINITY);
+    /* magnitudes whose powers and products leave double precision (F8) */
+    BAD("exponent", "[0.05, 20]", norem.exponent, 8.2e107, 0.01, 21.0);
+    BAD("friction_exponent", "[0.05, 20]", norem.friction_exponent, 4.5e-120, 25.0);
+    BAD("viscosity", "[1e-12, 1e+12] Pa s", norem.viscosity, 1.9e-157, 1e13);
+    BAD("production_decay", "0 or [1e-12, 1e+12] 1/s", norem.production_decay, 1.4e-76, 1e13);
+    BAD("cohesion", "0 or [1e-12, 1e+12] Pa", norem.cohesion, 1e300, 1e-300);
+    BAD("friction", "0 or [1e-12, 1e+12]", norem.friction, 1e300);
     /* alpha in [0, 1), beta >= 0, given instead of q */
     BAD_WITH((w_.norem.production_decay = NAN, w_.norem.beta = 0.8), "alpha",
              NULL, norem.alpha, 1.0, 1.5, -0.1, INFINITY);
