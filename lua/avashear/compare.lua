@@ -82,7 +82,29 @@ end
 -- { key =, title =, unit =, format =, value = function(row, i) } (value
 -- overrides row[key]; title defaults to key); spec.rows: list of tables.
 -- Numbers are right-aligned, text left-aligned; nil prints "-".
+local format_table_options = { columns = true, rows = true, format = true, title = true }
+
 function compare.format_table(spec)
+  local fname = "avashear.compare.format_table"
+  if type(spec) ~= "table" then
+    error(format("%s: expects a table { columns =, rows = }, got %s", fname, type(spec)), 2)
+  end
+  for key in pairs(spec) do
+    if not format_table_options[key] then
+      error(format("%s: unknown option '%s' (allowed: columns, format, rows, title)", fname,
+                   tostring(key)), 2)
+    end
+  end
+  for _, key in ipairs{ "columns", "rows" } do
+    if type(spec[key]) ~= "table" then
+      error(format("%s: '%s' must be a list of tables, got %s", fname, key, type(spec[key])), 2)
+    end
+    for i, item in ipairs(spec[key]) do
+      if type(item) ~= "table" then
+        error(format("%s: %s[%d] must be a table, got %s", fname, key, i, type(item)), 2)
+      end
+    end
+  end
   local columns, rows = spec.columns, spec.rows
   local default_format = spec.format or "%.5g"
   local header_height = 0
@@ -149,8 +171,16 @@ function Comparison.__tostring(self)
                                title = self.title, format = self.format }
 end
 
+local function check_self(self, method)
+  if getmetatable(self) ~= Comparison then
+    error(format("comparison:%s: call it with a colon (comparison:%s(...)), got %s", method, method,
+                 type(self)), 3)
+  end
+end
+
 -- The values of one column, in profile order.
 function Comparison:column(key)
+  check_self(self, "column")
   local values = {}
   for i, row in ipairs(self.rows) do values[i] = row[key] end
   return values
@@ -158,6 +188,7 @@ end
 
 -- Writes the table as CSV (atomically); header names are "key [unit]".
 function Comparison:write_csv(path)
+  check_self(self, "write_csv")
   local csv = require "avashear.csv"
   local names, rows = { "label" }, {}
   for _, column in ipairs(self.columns) do

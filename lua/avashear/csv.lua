@@ -33,13 +33,30 @@ local function check_options(fname, opts, allowed)
   if type(opts) ~= "table" then
     error(format("%s: options must be a table, got %s", fname, type(opts)), 3)
   end
-  for key in pairs(opts) do
-    if not allowed[key] then
+  for key, value in pairs(opts) do
+    local want = allowed[key]
+    if not want then
       local names = {}
       for name in pairs(allowed) do names[#names + 1] = name end
       table.sort(names)
       error(format("%s: unknown option '%s' (allowed: %s)", fname,
                    tostring(key), concat(names, ", ")), 3)
+    end
+    -- want: "boolean", "string", "table", "list" (of strings), or "string|false"
+    local ok
+    if want == "list" then
+      ok = type(value) == "table"
+      for i = 1, ok and #value or 0 do ok = ok and type(value[i]) == "string" end
+    elseif want == "string|false" then
+      ok = type(value) == "string" or value == false
+    else
+      ok = type(value) == want
+    end
+    if not ok then
+      local shown = want == "list" and "a list of strings"
+                    or want == "string|false" and "a string or false" or "a " .. want
+      error(format("%s: option '%s' must be %s, got %s", fname, key, shown,
+                   type(value) == "table" and "a table with other values" or type(value)), 3)
     end
   end
   return opts
@@ -104,7 +121,10 @@ end
 
 -- The name a temp file for `path` would get (for writers that are not Lua,
 -- such as gnuplot, which write there and are then renamed by the caller).
-csv.temp_name = temp_name
+function csv.temp_name(path)
+  check_path("avashear.csv.temp_name", path)
+  return temp_name(path)
+end
 
 ---------------------------------------------------------------------------
 -- Reading.
@@ -162,11 +182,11 @@ local function as_number(text)
 end
 
 local read_options = {
-  header = true,   -- first record names the columns (default true)
-  columns = true,  -- names to use when the file has no header
-  numbers = true,  -- list of columns that must hold numbers
-  convert = true,  -- turn fields that look like numbers into numbers (true)
-  comment = true,  -- comment prefix (default "#"; false: none)
+  header = "boolean",       -- first record names the columns (default true)
+  columns = "list",         -- names to use when the file has no header
+  numbers = "list",         -- list of columns that must hold numbers
+  convert = "boolean",      -- turn fields that look like numbers into numbers (true)
+  comment = "string|false", -- comment prefix (default "#"; false: none)
 }
 
 -- Reads a CSV file.  Returns rows, info: rows[i] is a table keyed by column
@@ -270,10 +290,10 @@ local function render(value, number_format)
 end
 
 local write_options = {
-  columns = true,   -- column names in order (required unless rows are arrays)
-  header = true,    -- header line with column names (default true)
-  comments = true,  -- lines written first, each prefixed "# "
-  format = true,    -- format for non-integer numbers (default "%.17g")
+  columns = "list",    -- column names in order (required unless rows are arrays)
+  header = "boolean",  -- header line with column names (default true)
+  comments = "table",  -- lines written first, each prefixed "# " (any values, tostring'd)
+  format = "string",   -- format for non-integer numbers (default "%.17g")
 }
 
 -- Writes rows (tables keyed by column name, or arrays when no columns are

@@ -127,3 +127,35 @@ describe("honest numerical failures", function()
     expect_match(amsg, "^ava%.calibrate_angle: ")
   end)
 end)
+
+-- Fuzz finding S1: the pure-Lua helpers name themselves and the argument.
+describe("the helpers' argument errors", function()
+  local function message_of(f, ...)
+    local ok, err = pcall(f, ...)
+    expect_equal(ok, false)
+    return (tostring(err):gsub("^[^:]*:%d+: ", ""))
+  end
+  it("name the helper, the argument and what it must be", function()
+    expect_equal(message_of(ava.scenario.options, "demo", 5),
+                 "avashear.scenario.options: defaults must be a table, got number")
+    expect_equal(message_of(ava.scenario.options, "demo", { angle = 18 }, 5),
+                 "demo: argument 1 must be a string key=value, got number")
+    expect_equal(message_of(ava.csv.read, "x.csv", { numbers = 5 }),
+                 "avashear.csv.read: option 'numbers' must be a list of strings, got number")
+    expect_equal(message_of(ava.csv.write, "x.csv", { { a = 1 } }, { columns = { 1 } }),
+                 "avashear.csv.write: option 'columns' must be a list of strings, got a table with other values")
+    expect_equal(message_of(ava.csv.read, "x.csv", { comment = 1 }),
+                 "avashear.csv.read: option 'comment' must be a string or false, got number")
+    expect_equal(message_of(ava.csv.temp_name, 5),
+                 "avashear.csv.temp_name: path must be a non-empty string, got number")
+    expect_equal(message_of(ava.compare.format_table, 5),
+                 "avashear.compare.format_table: expects a table { columns =, rows = }, got number")
+    expect_equal(message_of(ava.compare.format_table, { columjs = {}, rows = {} }),
+                 "avashear.compare.format_table: unknown option 'columjs' (allowed: columns, format, rows, title)")
+    expect_equal(message_of(ava.compare.format_table, { columns = { 3 }, rows = {} }),
+                 "avashear.compare.format_table: columns[1] must be a table, got number")
+    local c = ava.compare{ ava.solve{ slope = s, rheology = ava.buser_bartelt{}, points = 5 } }
+    expect_equal(message_of(c.column, 5),
+                 "comparison:column: call it with a colon (comparison:column(...)), got number")
+  end)
+end)
