@@ -15,7 +15,8 @@ static int custom_check(const void *vp, ava_error *err)
     const ava_custom_params *p = vp;
     if (!p->stress)
         return ava_error_set(err, AVA_EINVAL, WHO ": no stress function given");
-    return ava__check_positive(WHO, "shear_rate_scale", p->shear_rate_scale, "1/s", err);
+    int st = ava__check_positive(WHO, "shear_rate_scale", p->shear_rate_scale, "1/s", err);
+    return st ? st : ava__check_span(WHO, "shear_rate_scale", p->shear_rate_scale, "1/s", err);
 }
 
 static int call(const ava_custom_params *p, double gdot, double N, double R,

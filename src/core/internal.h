@@ -26,6 +26,8 @@ int ava__check_nonnegative(const char *who, const char *name, double v,
  * products stay far from double's limits. */
 int ava__check_span(const char *who, const char *name, double v, const char *unit,
                     ava_error *err);
+/* a random kinetic energy: within [0, 1e12] J/m^3 */
+int ava__check_rke(const char *who, const char *name, double v, ava_error *err);
 /* v = 0 (the process is off) or within [1e-12, 1e12] */
 int ava__check_span0(const char *who, const char *name, double v, const char *unit,
                      ava_error *err);

@@ -25,7 +25,12 @@ static int mu_i_check(const void *vp, ava_error *err)
         (st = ava__check_finite(WHO, "mu_2", p->mu_2, "", err)) ||
         (st = ava__check_positive(WHO, "i0", p->i0, "", err)) ||
         (st = ava__check_positive(WHO, "grain_diameter", p->grain_diameter, "m", err)) ||
-        (st = ava__check_positive(WHO, "particle_density", p->particle_density, "kg/m^3", err)))
+        (st = ava__check_positive(WHO, "particle_density", p->particle_density, "kg/m^3", err)) ||
+        (st = ava__check_range_closed(WHO, "mu_s", p->mu_s, 0, 1e12, "", err)) ||
+        (st = ava__check_range_closed(WHO, "mu_2", p->mu_2, -1e12, 1e12, "", err)) ||
+        (st = ava__check_span(WHO, "i0", p->i0, "", err)) ||
+        (st = ava__check_span(WHO, "grain_diameter", p->grain_diameter, "m", err)) ||
+        (st = ava__check_span(WHO, "particle_density", p->particle_density, "kg/m^3", err)))
         return st;
     if (!(p->mu_2 > p->mu_s))
         return ava_error_set(err, AVA_EINVAL, WHO ": mu_2 = %g must exceed mu_s = %g",

@@ -48,7 +48,7 @@ const ava_rke_type ava_rke_none_type = {
 static int constant_check(const void *vp, ava_error *err)
 {
     const ava_rke_constant_params *p = vp;
-    return ava__check_nonnegative("rke constant", "value", p->value, "J/m^3", err);
+    return ava__check_rke("rke constant", "value", p->value, err);
 }
 
 static int constant_value(const void *vp, const double *cache, double z, double *R)
@@ -92,10 +92,11 @@ static int exponential_check(const void *vp, ava_error *err)
         return ava_error_set(err, AVA_EINVAL,
                              "rke exponential: give exactly one of base (R0 [J/m^3]) and mean (R_m [J/m^3])%s",
                              has_base ? ", not both" : "");
-    if ((st = ava__check_nonnegative("rke exponential", has_base ? "base" : "mean",
-                                     has_base ? p->base : p->mean, "J/m^3", err)))
+    if ((st = ava__check_rke("rke exponential", has_base ? "base" : "mean", has_base ? p->base : p->mean,
+                             err)) ||
+        (st = ava__check_positive("rke exponential", "depth", p->depth, "m", err)))
         return st;
-    return ava__check_positive("rke exponential", "depth", p->depth, "m", err);
+    return ava__check_span("rke exponential", "depth", p->depth, "m", err);
 }
 
 static int exponential_prepare(const void *vp, double h, double *cache, ava_error *err)
@@ -137,8 +138,8 @@ static int linear_check(const void *vp, ava_error *err)
 {
     const ava_rke_linear_params *p = vp;
     int st;
-    if ((st = ava__check_nonnegative("rke linear", "base", p->base, "J/m^3", err))) return st;
-    return ava__check_nonnegative("rke linear", "top", p->top, "J/m^3", err);
+    if ((st = ava__check_rke("rke linear", "base", p->base, err))) return st;
+    return ava__check_rke("rke linear", "top", p->top, err);
 }
 
 static int linear_prepare(const void *vp, double h, double *cache, ava_error *err)
@@ -183,9 +184,11 @@ static int table_check(const void *vp, ava_error *err)
         char name[32];
         int st;
         snprintf(name, sizeof name, "z[%zu]", i + 1);
-        if ((st = ava__check_finite("rke table", name, p->z[i], "m", err))) return st;
+        if ((st = ava__check_finite("rke table", name, p->z[i], "m", err)) ||
+            (st = ava__check_range_closed("rke table", name, p->z[i], -1e12, 1e12, "m", err)))
+            return st;
         snprintf(name, sizeof name, "value[%zu]", i + 1);
-        if ((st = ava__check_nonnegative("rke table", name, p->value[i], "J/m^3", err))) return st;
+        if ((st = ava__check_rke("rke table", name, p->value[i], err))) return st;
         if (i > 0 && !(p->z[i] > p->z[i - 1]))
             return ava_error_set(err, AVA_EINVAL,
                                  "rke table: z must increase strictly: z[%zu] = %g m follows z[%zu] = %g m",

@@ -20,7 +20,8 @@ static int balance_check(const void *vp, ava_error *err)
     const ava_rke_balance_params *p = vp;
     int st;
     if ((st = ava__check_range_open(WHO, "alpha", p->alpha, 0, 1, "", err))) return st;
-    return ava__check_positive(WHO, "beta", p->beta, "1/s", err);
+    if ((st = ava__check_positive(WHO, "beta", p->beta, "1/s", err))) return st;
+    return ava__check_span(WHO, "beta", p->beta, "1/s", err);
 }
 
 typedef struct roots_at {

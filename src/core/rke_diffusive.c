@@ -28,9 +28,9 @@ static int check_bc(const char *name, const ava_bc *bc, ava_error *err)
     char field[32];
     snprintf(field, sizeof field, "%s value", name);
     if (bc->kind == AVA_BC_FLUX)
-        return ava__check_finite(WHO, name, bc->value, "W/m^2", err);
+        return ava__check_range_closed(WHO, name, bc->value, -1e12, 1e12, "W/m^2", err);
     if (bc->kind == AVA_BC_VALUE)
-        return ava__check_nonnegative(WHO, field, bc->value, "J/m^3", err);
+        return ava__check_rke(WHO, field, bc->value, err);
     return ava_error_set(err, AVA_EINVAL, WHO ": %s condition kind = %d is not flux (0) or value (1)",
                          name, bc->kind);
 }
@@ -41,7 +41,9 @@ static int diffusive_check(const void *vp, ava_error *err)
     int st;
     if ((st = ava__check_range_open(WHO, "alpha", p->alpha, 0, 1, "", err)) ||
         (st = ava__check_positive(WHO, "beta", p->beta, "1/s", err)) ||
+        (st = ava__check_span(WHO, "beta", p->beta, "1/s", err)) ||
         (st = ava__check_positive(WHO, "diffusivity", p->diffusivity, "m^2/s", err)) ||
+        (st = ava__check_span(WHO, "diffusivity", p->diffusivity, "m^2/s", err)) ||
         (st = check_bc("base", &p->base, err)) || (st = check_bc("top", &p->top, err)))
         return st;
     if (p->cells < 8 || p->cells > 10000000)

@@ -76,6 +76,12 @@ int ava__check_span(const char *who, const char *name, double v, const char *uni
                          who, name, shown(v), sp(unit), unit, sp(unit), unit);
 }
 
+int ava__check_rke(const char *who, const char *name, double v, ava_error *err)
+{
+    int st = ava__check_nonnegative(who, name, v, "J/m^3", err);
+    return st ? st : ava__check_range_closed(who, name, v, 0, 1e12, "J/m^3", err);
+}
+
 int ava__check_span0(const char *who, const char *name, double v, const char *unit,
                      ava_error *err)
 {

@@ -303,6 +303,10 @@ static void rke_prescribed(void)
     BAD("depth", "m", ex.depth, 0.0, -1.0, NAN, INFINITY);
     BAD("mean", NULL, ex.mean, -5.0, INFINITY);
     BAD_WITH((w_.ex.mean = NAN), "base", NULL, ex.base, -5.0, INFINITY);
+    /* beyond [0, 1e12] J/m^3 the thinning term overflows (fuzz finding F12) */
+    BAD("mean", "[0, 1e+12] J/m^3", ex.mean, 1.7976931348623157e308, 1e13);
+    BAD_WITH((w_.ex.mean = NAN), "base", "[0, 1e+12] J/m^3", ex.base, 1.7976931348623157e308);
+    BAD("depth", "[1e-12, 1e+12] m", ex.depth, 1e-300, 1e300);
     world_init(&w);
     w.ex.base = 100.0; /* both given */
     expect("exponential: base and mean", &w, AVA_EINVAL, "base", "mean", NULL);
