@@ -103,6 +103,18 @@ These live in `lua/avashear/` and take the objects above.
   profile (its scalars are copied into the row), a table, a number
   (`row.value`) or `nil, message` (`row.error`). On Ctrl-C the finished rows
   are kept in `ava.sweep.last`. `ava.sweep.linspace(a, b, n)`.
+- `ava.sweep{ over =, problem = function(v) return { slope =, rheology =,
+  rke =, ... } end, threads = N }`: the same rows as `run = function(v)
+  return ava.solve(problem(v)) end`, bit for bit and in the same order,
+  but `problem` returns the options of `ava.solve` (or `nil, message`) and
+  the sweep solves them in batches, on `threads` threads (an integer in
+  [0, 256] or `"all"`; 0 and `"all"`: one per core; default 1) while the
+  Lua thread builds the next batch. A law or R assumption written in Lua
+  (`ava.custom_rheology`, `ava.rke.fn`) runs only on the Lua thread:
+  with threads > 1 it is refused, naming the option; with `run`, threads
+  must be 1. With `keep_profiles = false` only the scalars are kept (one
+  work profile per thread). Ctrl-C stops the running batch; the rows
+  before the first unfinished one are kept, as above.
 - `ava.plot{ p1, p2, ..., labels =, quantity = "u"|"rke"|"shear_rate"|"stress",
   quantities = {...}, normalise = true|"mean"|"surface", file =, title =,
   size =, gnuplot =, quiet = }`: profiles against height through gnuplot;

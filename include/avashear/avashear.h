@@ -13,6 +13,7 @@
 #include "avashear/profile.h"
 #include "avashear/fit.h"
 #include "avashear/column.h"
+#include "avashear/batch.h"
 
 /* Version of the linked library, e.g. "0.1.0". */
 const char *ava_version(void);

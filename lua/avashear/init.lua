@@ -300,7 +300,10 @@ local function problem(name, t)
 end
 
 -- Called by the C side with the public name; the error points at the
--- caller of the C function (level 1 is here, 2 is the C function).
+-- caller of the C function (level 1 is here, 2 is the C function).  The C
+-- side checks the common case itself first, from these specs compiled on
+-- first use, and calls this only for what it cannot pass.
+core._options = options
 function core._check(name, t)
   local msg = problem(name, t)
   if msg then error(("ava.%s: %s"):format(name, msg), 3) end

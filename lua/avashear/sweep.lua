@@ -36,9 +36,31 @@
 -- user asked and the REPL can still look at what was done.  With
 -- on_interrupt = "return" the sweep returns those rows instead of raising.
 --
--- threads: reserved (issue 7).  Grid points are built first and handed to
--- an executor, so that a parallel executor can replace the serial one;
--- today only threads = 1 is accepted.
+-- The problem form: instead of run, problem(v) returns the option table of
+-- ava.solve (or nil, message) and the sweep solves it:
+--
+--   local rows = ava.sweep{
+--     over = { friction = { 0.20, 0.25, 0.30 }, depth = { 0.1, 0.2 } },
+--     problem = function(v)
+--       return { slope = s, rke = ava.rke.exponential{ mean = 700,
+--                                                      depth = v.depth },
+--                rheology = ava.buser_bartelt{ friction = v.friction } }
+--     end,
+--     threads = 2,            -- or 0 / "all": one per core
+--   }
+--
+-- The rows are those of run = function(v) return ava.solve(problem(v))
+-- end, bit for bit, whatever threads is.  The points are taken in batches
+-- (growing to CHUNK per thread): problem(v) is called and its table
+-- checked and read on the Lua thread, then the batch is solved (with
+-- threads > 1 by the engine's ava_batch_start on `threads` threads, while
+-- the Lua thread builds the next batch) and its rows filled in grid order;
+-- progress is called for each row as its batch is filled in.
+-- A law or R assumption written in Lua (ava.custom_rheology, ava.rke.fn)
+-- can only run on the Lua thread: with threads > 1 it is refused, naming
+-- the option.  run is Lua code, so with run threads must be 1.  Ctrl-C
+-- stops the batch being solved (the running solves stop, the others do not
+-- start); the rows before the first unfinished one are kept, as above.
 
 local sweep = {}
 
@@ -49,15 +71,29 @@ local ipairs, pairs, pcall, type, tostring = ipairs, pairs, pcall, type, tostrin
 local compare = require "avashear.compare"
 local field = compare.field
 
+-- The C module, when there is one (the specs of this file run without it):
+-- it copies a profile's scalars into a row in one call, and runs batches.
+local has_core, core = pcall(require, "avashear.core")
+if not has_core then core = nil end
+
+-- The scalar results a profile gives a row: the keys of compare.columns.
+local column_keys = {}
+for i, column in ipairs(compare.columns) do column_keys[i] = column.key end
+local column_codes = core and core._profile_codes(column_keys)
+
+local CHUNK = 256            -- grid points per thread in one batch
+local MAX_THREADS = 256      -- the engine's AVA_BATCH_MAX_THREADS
+
 local options = {
   over = true,          -- { name = { values... }, ... }
   order = true,         -- parameter names, outermost loop first
   run = true,           -- function(values) -> profile | table | number
+  problem = true,       -- function(values) -> options of ava.solve
   keep_profiles = true, -- keep row.profile (default true)
   on_error = true,      -- "raise" (default) | "record"
   on_interrupt = true,  -- "raise" (default) | "return"
   progress = true,      -- function(done, total, row) called after each run
-  threads = true,       -- reserved (issue 7): 1
+  threads = true,       -- threads of the problem form: N, 0 or "all" (cores)
   title = true,         -- a line printed above the table
 }
 
@@ -72,20 +108,29 @@ end
 ---------------------------------------------------------------------------
 -- The grid.
 
--- Returns the grid points in row order: a list of { name = value } tables.
-function sweep.points(over, order)
+-- The grid point of row i (1-based), a { name = value } table.  The
+-- executors make each point when they reach it: a sweep keeps its rows,
+-- not a second table per row.
+local function point_of(over, order, i)
+  local point, rest = {}, i - 1
+  for k = #order, 1, -1 do            -- last name varies fastest
+    local values = over[order[k]]
+    point[order[k]] = values[rest % #values + 1]
+    rest = rest // #values
+  end
+  return point
+end
+
+local function grid_size(over, order)
   local total = 1
   for _, name in ipairs(order) do total = total * #over[name] end
+  return total
+end
+
+-- Returns the grid points in row order: a list of { name = value } tables.
+function sweep.points(over, order)
   local points = {}
-  for index = 0, total - 1 do
-    local point, rest = {}, index
-    for k = #order, 1, -1 do          -- last name varies fastest
-      local values = over[order[k]]
-      point[order[k]] = values[rest % #values + 1]
-      rest = rest // #values
-    end
-    points[#points + 1] = point
-  end
+  for i = 1, grid_size(over, order) do points[i] = point_of(over, order, i) end
   return points
 end
 
@@ -203,9 +248,24 @@ local function describe_point(point, order)
   return concat(parts, ", ")
 end
 
--- Turns what run returned into the fields of a row.
-local function fill_row(row, result, message, keep_profile)
+local function copy(point)
+  local t = {}
+  for name, value in pairs(point) do t[name] = value end
+  return t
+end
+
+-- The row of grid point `point` for what run returned.  A profile's row is
+-- made in C, sized at once: the parameters and the scalars in one call.
+local function make_row(point, result, message, keep_profile)
   local kind = type(result)
+  if kind == "userdata" and core then
+    local row = core._profile_row(point, result, column_keys, column_codes)
+    if row then
+      if keep_profile then row.profile = result end
+      return row
+    end
+  end
+  local row = copy(point)
   if result == nil then
     row.error = tostring(message or "run returned nothing")
   elseif kind == "table" and getmetatable(result) == nil then
@@ -222,32 +282,171 @@ local function fill_row(row, result, message, keep_profile)
   else
     row.value = result
   end
+  return row
 end
 
 -- The serial executor.  Any executor takes the same arguments and fills
 -- rows in grid order; it returns nil on success or the error that stopped
 -- it (with the rows so far already in place).
-local function run_serial(points, run, rows, opts)
-  for i, point in ipairs(points) do
-    local row = {}
-    for name, value in pairs(point) do row[name] = value end
-    local values = {}
-    for name, value in pairs(point) do values[name] = value end
-    local ok, result, message = pcall(run, values)
+local function run_serial(over, run, rows, opts)
+  local order, n = rows.order, rows.total
+  for i = 1, n do
+    local point = point_of(over, order, i)
+    local ok, result, message = pcall(run, copy(point))
+    local row
     if not ok then
       if is_interrupt(result) then return result end
       if opts.on_error ~= "record" then
         return format("ava.sweep: run failed at %s: %s",
                       describe_point(point, rows.order), tostring(result))
       end
+      row = copy(point)
       row.error = tostring(result)
     else
-      fill_row(row, result, message, opts.keep_profiles ~= false)
+      row = make_row(point, result, message, opts.keep_profiles ~= false)
     end
     rows[i] = row
-    if opts.progress then opts.progress(i, #points, row) end
+    if opts.progress then opts.progress(i, n, row) end
   end
   return nil
+end
+
+-- The problem executor: batches of points, each built on the Lua thread
+-- (problem(v), then its table checked and read by core._problem) and
+-- solved in C, which puts the rows in place in grid order.  With threads >
+-- 1 a batch solves in the background (core._batch_start) while the next
+-- one is built, and its rows are written (core._batch_rows) before that
+-- one starts.  state.pending is the batch still solving, and state.place
+-- what writes its rows: if anything goes wrong in between, sweep.run
+-- writes them, so that the finished rows are kept.
+local function run_problems(over, problem, rows, opts, threads, state)
+  local keep, record = opts.keep_profiles ~= false, opts.on_error == "record"
+  local order, n = rows.order, rows.total
+  -- Batches start small (the first rows, and progress, come soon, also
+  -- when a solve is slow) and double up to CHUNK points per thread.
+  local chunk, most = 4 * threads, math.min(1024, CHUNK * threads)
+
+  -- Solves batch c (or waits for it) and puts its rows in place; returns
+  -- the message that stops the sweep, or nil.
+  local function place(c)
+    local j, message, kind
+    if c.job then
+      j, message, kind = core._batch_rows(c.job, c.batch, rows, c.first,
+                                          column_keys, record)
+    else
+      j, message, kind = core._solve_rows(c.items, c.batch, rows, c.first,
+                                          keep, column_keys, record)
+    end
+    if opts.progress then
+      for k = c.first, c.first + (j or #c.items + 1) - 2 do
+        opts.progress(k, n, rows[k])
+      end
+    end
+    if j then
+      if kind == "interrupted" then return message end
+      return format("ava.sweep: solve failed at %s: %s",
+                    describe_point(point_of(over, order, c.first + j - 1), order),
+                    message)
+    end
+    return nil
+  end
+  state.place = place
+
+  local first = 1
+  while first <= n do
+    local last = math.min(n, first + chunk - 1)
+    chunk = math.min(most, 2 * chunk)
+    local c, stop = { items = {}, batch = {}, first = first }, nil
+    local items, batch, count = c.items, c.batch, 0
+    for i = first, last do
+      local point = point_of(over, order, i)
+      local row, item = point, false
+      local ok, t, message = pcall(problem, copy(point))
+      if ok and t ~= nil and type(t) ~= "table" then
+        ok, t = false, format("problem must return the options of ava.solve "
+                              .. "(a table) or nil, message; got %s", type(t))
+      end
+      if ok and t == nil then
+        row = copy(point)
+        row.error = tostring(message or "problem returned nothing")
+      elseif ok then
+        local callback
+        ok, t, callback = pcall(core._problem, t)
+        if ok and callback and threads > 1 then
+          stop = format("ava.sweep: threads = %d: the %s of the problem at %s "
+                        .. "is a Lua function (%s), and Lua runs on one thread "
+                        .. "only; use threads = 1", threads, callback,
+                        describe_point(point, order),
+                        callback == "rke" and "ava.rke.fn" or "ava.custom_rheology")
+          break
+        end
+        if ok then item = t end
+      end
+      if not ok then
+        if is_interrupt(t) then stop = t break end
+        local why = format("ava.sweep: problem failed at %s: %s",
+                           describe_point(point, order), tostring(t))
+        if not record then stop = why break end
+        row = copy(point)
+        row.error = tostring(t)
+      end
+      count = count + 1
+      items[count], batch[count] = item, row
+    end
+    -- The batch before this one goes first: its rows come first.
+    local pending = state.pending
+    if pending then
+      state.pending = nil
+      local err = place(pending)
+      if err then return err end
+    end
+    if stop then
+      -- The points built before the stop are finished rows.
+      if count > 0 then
+        if threads > 1 then c.job = core._batch_start(items, threads, keep) end
+        local err = place(c)
+        if err then return err end
+      end
+      return stop
+    end
+    if threads > 1 then
+      c.job = core._batch_start(items, threads, keep)
+      state.pending = c
+    else
+      local err = place(c)
+      if err then return err end
+    end
+    first = last + 1
+  end
+  local pending = state.pending
+  if pending then
+    state.pending = nil
+    return place(pending)
+  end
+  return nil
+end
+
+-- threads: nil (1), an integer in [0, MAX_THREADS] or "all" (0 and "all":
+-- one per core).  Returns the count, or nil and the message.
+local function resolve_threads(value)
+  if value == nil or value == 1 then return 1 end
+  local n = value
+  if math.type(n) == "float" then n = math.tointeger(n) or n end
+  if not (n == "all" or (math.type(n) == "integer" and n >= 0
+                         and n <= MAX_THREADS)) then
+    return nil, format("threads = %s is not an integer in [0, %d] or \"all\" "
+                       .. "(0 and \"all\": one thread per core)",
+                       type(value) == "string" and ("'" .. value .. "'")
+                       or tostring(value), MAX_THREADS)
+  end
+  if n == "all" or n == 0 then
+    if not core then
+      return nil, format("threads = %s needs the C module avashear.core",
+                         tostring(value))
+    end
+    return core._cores()
+  end
+  return n
 end
 
 -- ava.sweep{ over =, run =, ... } -> rows (see the header comment)
@@ -265,12 +464,22 @@ function sweep.run(opts)
            concat(names, ", "))
     end
   end
-  local over, run = opts.over, opts.run
+  local over, run, problem = opts.over, opts.run, opts.problem
   if type(over) ~= "table" or next(over) == nil then
     fail("'over' must be a table { name = { values... } } with at least one "
          .. "parameter")
   end
-  if type(run) ~= "function" then
+  if run ~= nil and problem ~= nil then
+    fail("give 'run' (any result) or 'problem' (the options of ava.solve), "
+         .. "not both")
+  end
+  if problem ~= nil then
+    if type(problem) ~= "function" then
+      fail("'problem' must be a function(values) returning the options of "
+           .. "ava.solve, got %s", type(problem))
+    end
+    if not core then fail("'problem' needs the C module avashear.core") end
+  elseif type(run) ~= "function" then
     fail("'run' must be a function(values), got %s", type(run))
   end
   for name, values in pairs(over) do
@@ -309,19 +518,39 @@ function sweep.run(opts)
                                     or "'raise' or 'return'", tostring(value))
     end
   end
-  if opts.threads ~= nil and opts.threads ~= 1 then
-    fail("threads = %s: parallel sweeps are not available yet (issue 7); "
-         .. "use threads = 1", tostring(opts.threads))
+  local threads, why = resolve_threads(opts.threads)
+  if not threads then fail("%s", why) end
+  if run ~= nil and threads > 1 then
+    fail("threads = %s needs 'problem' (a function(values) returning the "
+         .. "options of ava.solve) instead of 'run': run is Lua code, and Lua "
+         .. "runs on one thread only", tostring(opts.threads))
   end
 
-  local points = sweep.points(over, order)
-  local rows = setmetatable({ over = over, order = order, total = #points,
+  -- The values as they are now: run may change the lists it was given.
+  local values = {}
+  for name, list in pairs(over) do values[name] = table.move(list, 1, #list, 1, {}) end
+  local rows = setmetatable({ over = over, order = order,
+                              total = grid_size(values, order),
                               title = opts.title }, Rows)
   -- The rows fill in place and are reachable from the start, and the whole
   -- run is protected: Ctrl-C can land between two runs, outside run's own
   -- pcall, and the finished rows must survive it.
   sweep.last = rows
-  local protected, err = pcall(run_serial, points, run, rows, opts)
+  local protected, err
+  if problem ~= nil then
+    local state = {}
+    protected, err = pcall(run_problems, values, problem, rows, opts, threads,
+                           state)
+    if state.pending then
+      -- Stopped while a batch was solving (Ctrl-C between two runs): wait
+      -- for it and keep its finished rows.
+      local pending = state.pending
+      state.pending = nil
+      pcall(state.place, pending)
+    end
+  else
+    protected, err = pcall(run_serial, values, run, rows, opts)
+  end
   if not protected and not is_interrupt(err) then error(err, 0) end
   if err ~= nil then
     rows.interrupted = is_interrupt(err) or nil

@@ -13,11 +13,14 @@ add_library(avashear STATIC
   calibrate.c
   fit.c
   column.c
+  batch.c
 )
 target_include_directories(avashear PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(avashear PUBLIC GSL::gsl m)
+# ava_solve_many (batch.c) runs on POSIX threads.
+find_package(Threads REQUIRED)
+target_link_libraries(avashear PUBLIC GSL::gsl Threads::Threads m)
 # The Lua module links this archive into a shared object.
 set_target_properties(avashear PROPERTIES POSITION_INDEPENDENT_CODE ON)
 install(TARGETS avashear ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -9,6 +9,7 @@ add_library(avashear_lua_objects OBJECT
   l_profile.c
   l_fit.c
   l_column.c
+  l_sweep.c
 )
 # Only Lua's headers: the interpreter (lua5.4 or the host) provides its
 # symbols at run time, so the module is not linked against liblua.

@@ -14,7 +14,7 @@ static int l_type(lua_State *L)
     size_t i;
 
     for (i = 0; i < sizeof names / sizeof names[0]; i++)
-        if (luaL_testudata(L, 1, names[i][0]) != NULL) {
+        if (l_testudata(L, 1, names[i][0]) != NULL) {
             lua_pushstring(L, names[i][1]);
             return 1;
         }
@@ -52,7 +52,7 @@ void avashear_lua_set_interrupt(lua_State *L, volatile int *flag)
         lua_pushlightuserdata(L, (void *)flag);
     else
         lua_pushnil(L);
-    lua_setfield(L, LUA_REGISTRYINDEX, "avashear.interrupt");
+    lua_rawsetp(L, LUA_REGISTRYINDEX, l_interrupt_key);
 }
 
 /* Every function has the module table as its upvalue: that is where the
@@ -81,11 +81,16 @@ int luaopen_avashear_core(lua_State *L)
 
     luaL_checkversion(L);
     l_guard_open(L);
+    l_sweep_open(L);
     lua_newtable(L);
     lua_pushvalue(L, -1);
     luaL_setfuncs(L, funcs, 1);
     lua_pushvalue(L, -1);
     luaL_setfuncs(L, l_rheology_funcs, 1);
+    lua_pushvalue(L, -1);
+    luaL_setfuncs(L, l_profile_funcs, 1);
+    lua_pushvalue(L, -1);
+    luaL_setfuncs(L, l_sweep_funcs, 1);
     lua_newtable(L);
     lua_pushvalue(L, -2);
     luaL_setfuncs(L, l_rke_funcs, 1);

@@ -143,7 +143,7 @@ static void *l_column_object(lua_State *L, int t, const char *key,
     void *p;
 
     lua_getfield(L, t, key);
-    if ((p = luaL_testudata(L, -1, tname)) == NULL)
+    if ((p = l_testudata(L, -1, tname)) == NULL)
         luaL_error(L, "avashear: %s expected for field '%s', got %s", tname,
                    key, luaL_typename(L, -1));
     return p;
@@ -296,7 +296,7 @@ static int l_column_rke_fail(lua_State *L, const ava_error *err)
 static void l_column_rke_object(lua_State *L, int v, const ava_column_params *p,
                                 const double *zc, double *R)
 {
-    const l_rke *o = luaL_checkudata(L, v, L_RKE);
+    const l_rke *o = l_checkudata(L, v, L_RKE);
     const ava_rke_type *T = o->rke.type;
     size_t j, M = p->cells;
     ava_error err;
@@ -356,7 +356,7 @@ static int l_column_initial_rke(lua_State *L, int init, const ava_column_params 
     v = lua_gettop(L);
     if (lua_isnil(L, v)) {
         lua_getfield(L, init, "u");
-        if (luaL_testudata(L, -1, L_PROFILE) != NULL) {
+        if (l_testudata(L, -1, L_PROFILE) != NULL) {
             lua_getfield(L, -1, "problem");
             lua_getfield(L, -1, "rke");
             lua_replace(L, v);
@@ -417,7 +417,7 @@ static int l_column_failure(lua_State *L, ava_error *err, const char *detail)
 
 static l_run *l_checkcolumn(lua_State *L, int idx)
 {
-    l_run *o = luaL_checkudata(L, idx, L_COLUMN);
+    l_run *o = l_checkudata(L, idx, L_COLUMN);
 
     if (o->run == NULL)
         luaL_error(L, "avashear.Column: the run is closed");
@@ -552,7 +552,7 @@ int l_column(lua_State *L)
     o->status = "failed";
     o->height = p.slope.height;
     o->duration = p.duration;
-    luaL_setmetatable(L, L_COLUMN);
+    l_setmetatable(L, L_COLUMN);
     lua_createtable(L, 0, 4);
     lua_pushvalue(L, inputs);
     lua_setfield(L, -2, "problem");
@@ -868,7 +868,7 @@ static int l_column_index(lua_State *L)
 
 static int l_column_gc(lua_State *L)
 {
-    l_run *o = luaL_checkudata(L, 1, L_COLUMN);
+    l_run *o = l_checkudata(L, 1, L_COLUMN);
 
     ava_column_free(o->run);
     o->run = NULL;
@@ -877,7 +877,7 @@ static int l_column_gc(lua_State *L)
 
 static int l_column_tostring(lua_State *L)
 {
-    const l_run *o = luaL_checkudata(L, 1, L_COLUMN);
+    const l_run *o = l_checkudata(L, 1, L_COLUMN);
     const ava_column_run *run = o->run;
     const ava_column_sample *a, *b;
     char text[512];

@@ -298,8 +298,8 @@ int l_fit(lua_State *L)
     double *x;
     int st;
 
-    l_checkopts(L, 1, "fit");
-    l_problem_read(L, 1, &lp);
+    l_problem_read(L, 1, "fit", &lp);
+    l_problem_bind(L, &lp);
     l_fit_free(L, 1, &o);
     l_fit_starts(L, 1, &o);
     if (l_optcount(L, 1, "max_iterations", &o.max_iterations) &&

@@ -1,9 +1,23 @@
 /* avashear: the Lua type avashear.Rheology (constitutive laws and presets). */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "l_util.h"
+
+#define L_NF(name) {#name, offsetof(ava_norem_params, name), 'd', NULL}
+static const l_field l_norem_options_list[] = {
+    L_NF(cohesion), L_NF(friction), L_NF(friction_exponent), L_NF(viscosity),
+    L_NF(exponent), L_NF(production_decay), L_NF(alpha), L_NF(beta),
+};
+enum { L_GIVEN_Q = 1 << 5, L_GIVEN_ALPHA = 1 << 6, L_GIVEN_BETA = 1 << 7 };
+
+#define L_MF(name) {#name, offsetof(ava_mu_i_params, name), 'd', NULL}
+static const l_field l_mu_i_options_list[] = {
+    L_MF(mu_s), L_MF(mu_2), L_MF(i0), L_MF(grain_diameter),
+    L_MF(particle_density),
+};
 
 /* Pushes a table of the set (non-NaN) parameters, as ava.rheology takes them. */
 static void l_norem_fields(lua_State *L, const ava_norem_params *p)
@@ -29,25 +43,39 @@ static void l_mu_i_fields(lua_State *L, const ava_mu_i_params *p)
     l_setnumber(L, "particle_density", p->particle_density);
 }
 
-/* A new rheology in the safe state: no type until it is filled in. */
-static l_rheology *l_rheology_alloc(lua_State *L, const char *kind)
+static void l_norem_options(lua_State *L, const l_object *obj)
+{
+    l_norem_fields(L, &((const l_rheology *)obj)->u.norem);
+}
+
+static void l_mu_i_options(lua_State *L, const l_object *obj)
+{
+    l_mu_i_fields(L, &((const l_rheology *)obj)->u.mu_i);
+}
+
+/* A new rheology in the safe state: no type until it is filled in.  With
+ * fields NULL its options table must be on top of the stack. */
+static l_rheology *l_rheology_alloc(lua_State *L, const char *kind,
+                                    l_fields_fn fields)
 {
     l_rheology *o = lua_newuserdatauv(L, sizeof *o, 1);
 
     memset(o, 0, sizeof *o);
     o->kind = kind;
-    luaL_setmetatable(L, L_RHEOLOGY);
+    o->fields = fields;
+    l_setmetatable(L, L_RHEOLOGY);
+    if (fields == NULL) {
+        lua_insert(L, -2);
+        lua_setiuservalue(L, -2, 1);
+    }
     return o;
 }
 
-/* Validates the new rheology on top of the stack, whose user value is the
- * table just below it; leaves the rheology. */
+/* Validates the new rheology on top of the stack; leaves it. */
 static int l_rheology_finish(lua_State *L, l_rheology *o, const char *fname)
 {
     ava_error err;
 
-    lua_insert(L, -2);
-    lua_setiuservalue(L, -2, 1);
     if (ava_rheology_check(&o->r, &err) != AVA_OK)
         return l_failure(L, fname, o->r.type == &ava_norem_type
                                    ? "rheology" : o->kind, &err, NULL);
@@ -77,24 +105,16 @@ static int l_norem_new(lua_State *L, int preset)
     ava_norem_params p = l_presets[preset].defaults();
     l_rheology *o;
     char fname[32];
-    int q, a, b;
+    unsigned given = l_readopts(L, 1, kind, l_norem_options_list, 8, &p);
+    int q = (given & L_GIVEN_Q) != 0, a = (given & L_GIVEN_ALPHA) != 0,
+        b = (given & L_GIVEN_BETA) != 0;
 
-    l_checkopts(L, 1, kind);
-    l_optnumber(L, 1, "cohesion", &p.cohesion);
-    l_optnumber(L, 1, "friction", &p.friction);
-    l_optnumber(L, 1, "friction_exponent", &p.friction_exponent);
-    l_optnumber(L, 1, "viscosity", &p.viscosity);
-    l_optnumber(L, 1, "exponent", &p.exponent);
-    q = l_optnumber(L, 1, "production_decay", &p.production_decay);
-    a = l_optnumber(L, 1, "alpha", &p.alpha);
-    b = l_optnumber(L, 1, "beta", &p.beta);
     if ((a || b) && !q)
         p.production_decay = NAN;
     if (q && !a && !b)
         p.alpha = p.beta = NAN;
 
-    l_norem_fields(L, &p);
-    o = l_rheology_alloc(L, kind);
+    o = l_rheology_alloc(L, kind, l_norem_options);
     o->u.norem = p;
     o->r.type = &ava_norem_type;
     o->r.params = &o->u.norem;
@@ -116,15 +136,9 @@ static int l_rheology_mu_i(lua_State *L)
     ava_mu_i_params p = ava_mu_i_defaults();
     l_rheology *o;
 
-    l_checkopts(L, 1, "mu_i");
-    l_optnumber(L, 1, "mu_s", &p.mu_s);
-    l_optnumber(L, 1, "mu_2", &p.mu_2);
-    l_optnumber(L, 1, "i0", &p.i0);
-    l_optnumber(L, 1, "grain_diameter", &p.grain_diameter);
-    l_optnumber(L, 1, "particle_density", &p.particle_density);
+    l_readopts(L, 1, "mu_i", l_mu_i_options_list, 5, &p);
 
-    l_mu_i_fields(L, &p);
-    o = l_rheology_alloc(L, "mu_i");
+    o = l_rheology_alloc(L, "mu_i", l_mu_i_options);
     o->u.mu_i = p;
     o->r.type = &ava_mu_i_type;
     o->r.params = &o->u.mu_i;
@@ -162,7 +176,7 @@ static int l_rheology_custom(lua_State *L)
     lua_setfield(L, t, "label");
     l_setnumber(L, "shear_rate_scale", p.shear_rate_scale);
 
-    o = l_rheology_alloc(L, "custom_rheology");
+    o = l_rheology_alloc(L, "custom_rheology", NULL);
     o->cb.what = "custom rheology stress(shear_rate, normal_stress, rke) [Pa]";
     p.stress = l_custom_stress;
     p.userdata = &o->cb;
@@ -181,7 +195,7 @@ static int describe(const void *r, char *buf, size_t size)
 
 static int l_rheology_tostring(lua_State *L)
 {
-    const l_rheology *o = luaL_checkudata(L, 1, L_RHEOLOGY);
+    const l_rheology *o = l_checkudata(L, 1, L_RHEOLOGY);
 
     return l_push_description(L, describe, &o->r);
 }

@@ -1,6 +1,7 @@
 /* avashear: the Lua type avashear.Rke (assumptions on R(z)), ava.rke.*. */
 #include <limits.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -8,8 +9,10 @@
 #include "l_util.h"
 
 /* A new R assumption in the safe state (no type) with room for extra
- * doubles; its options table must be on top of the stack. */
-static l_rke *l_rke_alloc(lua_State *L, const char *kind, size_t extra)
+ * doubles.  fields builds its options table on first use; with fields NULL
+ * the table must be on top of the stack and is stored at once. */
+static l_rke *l_rke_alloc(lua_State *L, const char *kind, size_t extra,
+                          l_fields_fn fields)
 {
     l_rke *o;
 
@@ -18,19 +21,22 @@ static l_rke *l_rke_alloc(lua_State *L, const char *kind, size_t extra)
     o = lua_newuserdatauv(L, sizeof *o + extra * sizeof(double), 1);
     memset(o, 0, sizeof *o);
     o->kind = kind;
-    luaL_setmetatable(L, L_RKE);
+    o->fields = fields;
+    l_setmetatable(L, L_RKE);
+    if (fields == NULL) {
+        lua_insert(L, -2);
+        lua_setiuservalue(L, -2, 1);
+    }
     return o;
 }
 
-/* Anchors the options table below the new object and validates it. */
+/* Validates the new object on top of the stack; leaves it. */
 static int l_rke_finish(lua_State *L, l_rke *o, const void *params)
 {
     ava_error err;
     char fname[32];
 
     o->rke.params = params;
-    lua_insert(L, -2);
-    lua_setiuservalue(L, -2, 1);
     if (ava_rke_check(&o->rke, &err) != AVA_OK) {
         char ctx[32], *dot;
 
@@ -83,6 +89,56 @@ static void l_exponential_fields(lua_State *L,
     l_setnumber(L, "depth", p->depth);
 }
 
+/* The options tables, built from the C struct on first use. */
+#define L_RKE_OF(obj) ((const l_rke *)(obj))
+
+static void l_none_options(lua_State *L, const l_object *obj)
+{
+    (void)obj;
+    lua_newtable(L);
+}
+
+static void l_constant_options(lua_State *L, const l_object *obj)
+{
+    lua_createtable(L, 0, 1);
+    l_setnumber(L, "value", L_RKE_OF(obj)->u.constant.value);
+}
+
+static void l_exponential_options(lua_State *L, const l_object *obj)
+{
+    l_exponential_fields(L, &L_RKE_OF(obj)->u.exponential);
+}
+
+static void l_linear_options(lua_State *L, const l_object *obj)
+{
+    lua_createtable(L, 0, 2);
+    l_setnumber(L, "base", L_RKE_OF(obj)->u.linear.base);
+    l_setnumber(L, "top", L_RKE_OF(obj)->u.linear.top);
+}
+
+static void l_table_options(lua_State *L, const l_object *obj)
+{
+    const ava_rke_table_params *t = &L_RKE_OF(obj)->u.table;
+
+    lua_createtable(L, 0, 2);
+    l_pushlist(L, t->z, t->n);
+    lua_setfield(L, -2, "z");
+    l_pushlist(L, t->value, t->n);
+    lua_setfield(L, -2, "value");
+}
+
+static void l_balance_options(lua_State *L, const l_object *obj)
+{
+    lua_createtable(L, 0, 2);
+    l_setnumber(L, "alpha", L_RKE_OF(obj)->u.balance.alpha);
+    l_setnumber(L, "beta", L_RKE_OF(obj)->u.balance.beta);
+}
+
+static void l_diffusive_options(lua_State *L, const l_object *obj)
+{
+    l_diffusive_fields(L, &L_RKE_OF(obj)->u.diffusive);
+}
+
 /* ---- prescribed R(z) ------------------------------------------------------ */
 
 /* ava.rke.none() */
@@ -91,8 +147,7 @@ static int l_rke_none(lua_State *L)
     l_rke *o;
 
     l_checkopts(L, 1, "rke.none");
-    lua_newtable(L);
-    o = l_rke_alloc(L, "rke.none", 0);
+    o = l_rke_alloc(L, "rke.none", 0, l_none_options);
     o->rke.type = &ava_rke_none_type;
     return l_rke_finish(L, o, NULL);
 }
@@ -103,12 +158,13 @@ static int l_rke_constant(lua_State *L)
     ava_rke_constant_params p = {NAN};
     l_rke *o;
 
+    static const l_field fields[] = {
+        {"value", offsetof(ava_rke_constant_params, value), 'd', NULL},
+    };
+
     l_positional(L, 1, "value");
-    l_checkopts(L, 1, "rke.constant");
-    l_optnumber(L, 1, "value", &p.value);
-    lua_createtable(L, 0, 1);
-    l_setnumber(L, "value", p.value);
-    o = l_rke_alloc(L, "rke.constant", 0);
+    l_readopts(L, 1, "rke.constant", fields, 1, &p);
+    o = l_rke_alloc(L, "rke.constant", 0, l_constant_options);
     o->u.constant = p;
     o->rke.type = &ava_rke_constant_type;
     return l_rke_finish(L, o, &o->u.constant);
@@ -117,15 +173,16 @@ static int l_rke_constant(lua_State *L)
 /* ava.rke.exponential{base = R0 | mean = R_m, depth = z0} */
 static int l_rke_exponential(lua_State *L)
 {
+    static const l_field fields[] = {
+        {"base", offsetof(ava_rke_exponential_params, base), 'd', NULL},
+        {"mean", offsetof(ava_rke_exponential_params, mean), 'd', NULL},
+        {"depth", offsetof(ava_rke_exponential_params, depth), 'd', NULL},
+    };
     ava_rke_exponential_params p = ava_rke_exponential_defaults();
     l_rke *o;
 
-    l_checkopts(L, 1, "rke.exponential");
-    l_optnumber(L, 1, "base", &p.base);
-    l_optnumber(L, 1, "mean", &p.mean);
-    l_optnumber(L, 1, "depth", &p.depth);
-    l_exponential_fields(L, &p);
-    o = l_rke_alloc(L, "rke.exponential", 0);
+    l_readopts(L, 1, "rke.exponential", fields, 3, &p);
+    o = l_rke_alloc(L, "rke.exponential", 0, l_exponential_options);
     o->u.exponential = p;
     o->rke.type = &ava_rke_exponential_type;
     return l_rke_finish(L, o, &o->u.exponential);
@@ -134,16 +191,15 @@ static int l_rke_exponential(lua_State *L)
 /* ava.rke.linear{base = R(0), top = R(h)} */
 static int l_rke_linear(lua_State *L)
 {
+    static const l_field fields[] = {
+        {"base", offsetof(ava_rke_linear_params, base), 'd', NULL},
+        {"top", offsetof(ava_rke_linear_params, top), 'd', NULL},
+    };
     ava_rke_linear_params p = {NAN, NAN};
     l_rke *o;
 
-    l_checkopts(L, 1, "rke.linear");
-    l_optnumber(L, 1, "base", &p.base);
-    l_optnumber(L, 1, "top", &p.top);
-    lua_createtable(L, 0, 2);
-    l_setnumber(L, "base", p.base);
-    l_setnumber(L, "top", p.top);
-    o = l_rke_alloc(L, "rke.linear", 0);
+    l_readopts(L, 1, "rke.linear", fields, 2, &p);
+    o = l_rke_alloc(L, "rke.linear", 0, l_linear_options);
     o->u.linear = p;
     o->rke.type = &ava_rke_linear_type;
     return l_rke_finish(L, o, &o->u.linear);
@@ -188,18 +244,13 @@ static int l_rke_table(lua_State *L)
         return luaL_error(L, "ava.rke.table: z has %I entries and value has "
                           "%I; they must pair up", (lua_Integer)n,
                           (lua_Integer)nv);
-    lua_newtable(L);
-    o = l_rke_alloc(L, "rke.table", 2 * n);
+    o = l_rke_alloc(L, "rke.table", 2 * n, l_table_options);
     l_readlist(L, 1, "z", o->data, n);
     l_readlist(L, 1, "value", o->data + n, n);
     o->u.table.n = n;
     o->u.table.z = o->data;
     o->u.table.value = o->data + n;
     o->rke.type = &ava_rke_table_type;
-    l_pushlist(L, o->data, n);          /* the options: copies again */
-    lua_setfield(L, -3, "z");
-    l_pushlist(L, o->data + n, n);
-    lua_setfield(L, -3, "value");
     return l_rke_finish(L, o, &o->u.table);
 }
 
@@ -224,7 +275,7 @@ static int l_rke_fn(lua_State *L)
     if (lua_getfield(L, 1, "label") == LUA_TSTRING)
         p.label = lua_tostring(L, -1);  /* anchored in the options table */
     lua_setfield(L, t, "label");
-    o = l_rke_alloc(L, "rke.fn", 0);
+    o = l_rke_alloc(L, "rke.fn", 0, NULL);
     o->cb.what = "R(z) function [J/m^3]";
     p.userdata = &o->cb;
     o->u.callback = p;
@@ -237,16 +288,15 @@ static int l_rke_fn(lua_State *L)
 /* ava.rke.balance{alpha =, beta =} */
 static int l_rke_balance(lua_State *L)
 {
+    static const l_field fields[] = {
+        {"alpha", offsetof(ava_rke_balance_params, alpha), 'd', NULL},
+        {"beta", offsetof(ava_rke_balance_params, beta), 'd', NULL},
+    };
     ava_rke_balance_params p = {NAN, NAN};
     l_rke *o;
 
-    l_checkopts(L, 1, "rke.balance");
-    l_optnumber(L, 1, "alpha", &p.alpha);
-    l_optnumber(L, 1, "beta", &p.beta);
-    lua_createtable(L, 0, 2);
-    l_setnumber(L, "alpha", p.alpha);
-    l_setnumber(L, "beta", p.beta);
-    o = l_rke_alloc(L, "rke.balance", 0);
+    l_readopts(L, 1, "rke.balance", fields, 2, &p);
+    o = l_rke_alloc(L, "rke.balance", 0, l_balance_options);
     o->u.balance = p;
     o->rke.type = &ava_rke_balance_type;
     return l_rke_finish(L, o, &o->u.balance);
@@ -272,18 +322,19 @@ static void l_readbc(lua_State *L, int t, const char *key, ava_bc *bc)
 /* ava.rke.diffusive{alpha =, beta =, diffusivity =, base =, top =, cells =} */
 static int l_rke_diffusive(lua_State *L)
 {
+    static const l_field fields[] = {
+        {"alpha", offsetof(ava_rke_diffusive_params, alpha), 'd', NULL},
+        {"beta", offsetof(ava_rke_diffusive_params, beta), 'd', NULL},
+        {"diffusivity", offsetof(ava_rke_diffusive_params, diffusivity), 'd', NULL},
+        {"cells", offsetof(ava_rke_diffusive_params, cells), 'z', NULL},
+    };
     ava_rke_diffusive_params p = ava_rke_diffusive_defaults();
     l_rke *o;
 
-    l_checkopts(L, 1, "rke.diffusive");
-    l_optnumber(L, 1, "alpha", &p.alpha);
-    l_optnumber(L, 1, "beta", &p.beta);
-    l_optnumber(L, 1, "diffusivity", &p.diffusivity);
+    l_readopts(L, 1, "rke.diffusive", fields, 4, &p);
     l_readbc(L, 1, "base", &p.base);
     l_readbc(L, 1, "top", &p.top);
-    l_optcount(L, 1, "cells", &p.cells);
-    l_diffusive_fields(L, &p);
-    o = l_rke_alloc(L, "rke.diffusive", 0);
+    o = l_rke_alloc(L, "rke.diffusive", 0, l_diffusive_options);
     o->u.diffusive = p;
     o->rke.type = &ava_rke_diffusive_type;
     return l_rke_finish(L, o, &o->u.diffusive);
@@ -298,7 +349,7 @@ static int describe(const void *rke, char *buf, size_t size)
 
 static int l_rke_tostring(lua_State *L)
 {
-    const l_rke *o = luaL_checkudata(L, 1, L_RKE);
+    const l_rke *o = l_checkudata(L, 1, L_RKE);
 
     return l_push_description(L, describe, &o->rke);
 }

@@ -1,4 +1,6 @@
 /* avashear: the Lua type avashear.Slope (geometry and stresses of the flow). */
+#include <stddef.h>
+
 #include "l_util.h"
 
 void l_slope_fields(lua_State *L, const ava_slope *s)
@@ -10,28 +12,35 @@ void l_slope_fields(lua_State *L, const ava_slope *s)
     l_setnumber(L, "gravity", s->gravity);
 }
 
+static void l_slope_options(lua_State *L, const l_object *obj)
+{
+    l_slope_fields(L, &((const l_slope *)obj)->s);
+}
+
+/* The options table is built on first use (l_object_fields). */
 void l_slope_push(lua_State *L, const ava_slope *s)
 {
     l_slope *o = lua_newuserdatauv(L, sizeof *o, 1);
 
     o->kind = "slope";
+    o->fields = l_slope_options;
     o->s = *s;
-    luaL_setmetatable(L, L_SLOPE);
-    l_slope_fields(L, s);
-    lua_setiuservalue(L, -2, 1);
+    l_setmetatable(L, L_SLOPE);
 }
 
 /* ava.slope{angle =, height =, density =, gravity =} */
 int l_slope_new(lua_State *L)
 {
+    static const l_field fields[] = {
+        {"angle", offsetof(ava_slope, angle), 'd', NULL},
+        {"height", offsetof(ava_slope, height), 'd', NULL},
+        {"density", offsetof(ava_slope, density), 'd', NULL},
+        {"gravity", offsetof(ava_slope, gravity), 'd', NULL},
+    };
     ava_slope s = ava_slope_defaults();
     ava_error err;
 
-    l_checkopts(L, 1, "slope");
-    l_optnumber(L, 1, "angle", &s.angle);
-    l_optnumber(L, 1, "height", &s.height);
-    l_optnumber(L, 1, "density", &s.density);
-    l_optnumber(L, 1, "gravity", &s.gravity);
+    l_readopts(L, 1, "slope", fields, 4, &s);
     if (ava_slope_check(&s, &err) != AVA_OK)
         return l_failure(L, "ava.slope", "slope", &err, NULL);
     l_slope_push(L, &s);
@@ -40,7 +49,7 @@ int l_slope_new(lua_State *L)
 
 static int l_slope_tostring(lua_State *L)
 {
-    const l_slope *o = luaL_checkudata(L, 1, L_SLOPE);
+    const l_slope *o = l_checkudata(L, 1, L_SLOPE);
 
     lua_pushfstring(L,
         "slope: angle phi = %f deg, flow height h = %f m, density rho = %f "

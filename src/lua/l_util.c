@@ -8,10 +8,53 @@
 /* classes                                                                */
 /* ====================================================================== */
 
+const char l_slope_name[] = "avashear.Slope";
+const char l_rheology_name[] = "avashear.Rheology";
+const char l_rke_name[] = "avashear.Rke";
+const char l_profile_name[] = "avashear.Profile";
+const char l_column_name[] = "avashear.Column";
+
+int l_newmetatable(lua_State *L, const char *tname)
+{
+    int fresh = luaL_newmetatable(L, tname);
+
+    lua_pushvalue(L, -1);
+    lua_rawsetp(L, LUA_REGISTRYINDEX, tname);
+    return fresh;
+}
+
+void *l_testudata(lua_State *L, int idx, const char *tname)
+{
+    void *p = lua_touserdata(L, idx);
+    int same;
+
+    if (p == NULL || !lua_getmetatable(L, idx))
+        return NULL;
+    lua_rawgetp(L, LUA_REGISTRYINDEX, tname);
+    same = lua_rawequal(L, -1, -2);
+    lua_pop(L, 2);
+    return same ? p : NULL;
+}
+
+void *l_checkudata(lua_State *L, int idx, const char *tname)
+{
+    void *p = l_testudata(L, idx, tname);
+
+    if (p == NULL)
+        luaL_typeerror(L, idx, tname);
+    return p;
+}
+
+void l_setmetatable(lua_State *L, const char *tname)
+{
+    lua_rawgetp(L, LUA_REGISTRYINDEX, tname);
+    lua_setmetatable(L, -2);
+}
+
 void l_newclass(lua_State *L, const char *tname, const luaL_Reg *meta,
                 const luaL_Reg *methods, lua_CFunction index)
 {
-    luaL_newmetatable(L, tname);
+    l_newmetatable(L, tname);
     luaL_setfuncs(L, meta, 0);
     lua_newtable(L);
     luaL_setfuncs(L, methods, 0);
@@ -29,15 +72,23 @@ void *l_toobject(lua_State *L, int idx)
     void *p;
 
     for (i = 0; i < sizeof names / sizeof names[0]; i++)
-        if ((p = luaL_testudata(L, idx, names[i])) != NULL)
+        if ((p = l_testudata(L, idx, names[i])) != NULL)
             return p;
     return NULL;
 }
 
-/* Every immutable object's userdata starts with its kind. */
-typedef struct l_object {
-    const char *kind;
-} l_object;
+void l_object_fields(lua_State *L, int idx)
+{
+    const l_object *o = lua_touserdata(L, idx);
+
+    idx = lua_absindex(L, idx);
+    if (lua_getiuservalue(L, idx, 1) == LUA_TNIL && o->fields != NULL) {
+        lua_pop(L, 1);
+        o->fields(L, o);
+        lua_pushvalue(L, -1);
+        lua_setiuservalue(L, idx, 1);
+    }
+}
 
 /* Methods first, then "kind", then the resolved options; list values are
  * copied so that changing them cannot pretend to change the object. */
@@ -52,7 +103,7 @@ int l_object_index(lua_State *L)
         lua_pushstring(L, o->kind);
         return 1;
     }
-    lua_getiuservalue(L, 1, 1);
+    l_object_fields(L, 1);
     lua_pushvalue(L, 2);
     if (lua_rawget(L, -2) == LUA_TTABLE) {
         int src = lua_gettop(L);
@@ -76,7 +127,7 @@ int l_object_options(lua_State *L)
 
     luaL_argexpected(L, l_toobject(L, 1) != NULL, 1,
                      "avashear slope, rheology or R assumption");
-    lua_getiuservalue(L, 1, 1);
+    l_object_fields(L, 1);
     t = lua_gettop(L);
     lua_newtable(L);
     lua_pushnil(L);
@@ -97,15 +148,297 @@ int l_object_options(lua_State *L)
 /* ====================================================================== */
 
 /* The checker is Lua code (avashear/init.lua sets core._check) because the
- * option names, types and units live in avashear/options.lua. */
-void l_checkopts(lua_State *L, int arg, const char *name)
+ * option names, types and units live in avashear/options.lua.  Its common
+ * case, a table of known names with values of the plain types, is checked
+ * here first, in one pass over the table that also stores the numbers a
+ * constructor asked for, from a compiled copy of the spec.  The C check
+ * only says "fine" or "not sure"; every message comes from the Lua
+ * checker, so there is one of each.
+ *
+ * A compiled spec is a table: option name -> code (type, required, the
+ * option's position in the spec and the index + 1 of the constructor's
+ * number field it fills, 0 for none); [0] = the number of required
+ * options; [position] = the set of allowed words of a string option; [-1]
+ * = the field list it was compiled for (light userdata).  It is kept in
+ * the registry under the address of the name, which must be a string
+ * constant (each caller passes a literal or a static table's entry). */
+
+enum {                        /* option types the C check knows */
+    L_OPT_NUMBER = 1, L_OPT_COUNT, L_OPT_STRING, L_OPT_WORD, L_OPT_FUNCTION,
+    L_OPT_BOOLEAN, L_OPT_SLOPE, L_OPT_RHEOLOGY, L_OPT_RKE, L_OPT_PROFILE,
+    L_OPT_LIST, L_OPT_OTHER   /* other: only the Lua checker can tell */
+};
+#define L_OPT_TYPE 0xff
+#define L_OPT_REQUIRED 0x100
+#define L_OPT_POS(code) (((code) >> 9) & 0x3ff)
+#define L_OPT_FIELD(code) ((code) >> 19)
+
+static int l_opttype(const char *type, int has_values)
 {
+    static const char *const names[] = {
+        "number", "count", "string", "", "function", "boolean", "slope",
+        "rheology", "rke", "profile", "list", NULL
+    };
+    int i;
+
+    for (i = 0; names[i] != NULL; i++)
+        if (names[i][0] != '\0' && strcmp(type, names[i]) == 0)
+            return i + 1 == L_OPT_STRING && has_values ? L_OPT_WORD : i + 1;
+    return L_OPT_OTHER;
+}
+
+/* The index + 1 of the field named like the option at o (name on top of
+ * the stack), 0 if none or if the types do not match. */
+static int l_optfield(lua_State *L, int type, const l_field *fields,
+                      int nfields)
+{
+    const char *name = lua_tostring(L, -1);
+    int k;
+
+    for (k = 0; k < nfields; k++)
+        if (strcmp(name, fields[k].name) == 0) {
+            const char *t = fields[k].tname;
+            int object = t == L_SLOPE ? L_OPT_SLOPE
+                         : t == L_RHEOLOGY ? L_OPT_RHEOLOGY
+                         : t == L_RKE ? L_OPT_RKE
+                         : t == L_PROFILE ? L_OPT_PROFILE : -1;
+            int match = fields[k].kind == 'z' ? type == L_OPT_COUNT
+                        : fields[k].kind == 'u' ? type == object
+                        : type == L_OPT_NUMBER;
+            return match ? k + 1 : 0;
+        }
+    return 0;
+}
+
+/* Pushes the compiled spec of `name` from core._options[name].options, or
+ * returns 0 (nothing pushed) if there is no such spec. */
+static int l_spec_compile(lua_State *L, const char *name,
+                          const l_field *fields, int nfields)
+{
+    int top = lua_gettop(L), list = top + 3, spec = top + 4, n, i, nreq = 0;
+
+    if (lua_getfield(L, lua_upvalueindex(1), "_options") != LUA_TTABLE
+        || lua_getfield(L, -1, name) != LUA_TTABLE
+        || lua_getfield(L, -1, "options") != LUA_TTABLE) {
+        lua_settop(L, top);
+        return 0;
+    }
+    n = (int)lua_rawlen(L, list);
+    if (n > 1000) {
+        lua_settop(L, top);
+        return 0;
+    }
+    lua_createtable(L, 1, n + 1);
+    for (i = 1; i <= n; i++) {
+        int o = spec + 1, type, values, code;
+
+        if (lua_rawgeti(L, list, i) != LUA_TTABLE) {
+            lua_settop(L, top);         /* a malformed spec: Lua decides */
+            return 0;
+        }
+        values = lua_getfield(L, o, "values") == LUA_TTABLE;
+        lua_getfield(L, o, "type");
+        type = lua_type(L, -1) == LUA_TSTRING
+               ? l_opttype(lua_tostring(L, -1), values) : L_OPT_OTHER;
+        lua_pop(L, 1);
+        code = type | (i << 9);
+        lua_getfield(L, o, "required");
+        if (lua_toboolean(L, -1)) {
+            code |= L_OPT_REQUIRED;
+            nreq++;
+        }
+        lua_pop(L, 1);
+        if (type == L_OPT_WORD) {         /* the set of allowed words */
+            int k, nv = (int)lua_rawlen(L, o + 1);
+
+            lua_createtable(L, 0, nv);
+            for (k = 1; k <= nv; k++) {
+                lua_rawgeti(L, o + 1, k);
+                lua_pushboolean(L, 1);
+                lua_rawset(L, -3);
+            }
+            lua_rawseti(L, spec, i);
+        }
+        if (lua_getfield(L, o, "name") != LUA_TSTRING) {
+            lua_settop(L, top);
+            return 0;
+        }
+        code |= l_optfield(L, type, fields, nfields) << 19;
+        lua_pushinteger(L, code);
+        lua_rawset(L, spec);
+        lua_settop(L, spec);
+    }
+    lua_pushinteger(L, nreq);
+    lua_rawseti(L, spec, 0);
+    lua_pushlightuserdata(L, (void *)fields);
+    lua_rawseti(L, spec, -1);
+    lua_replace(L, top + 1);
+    lua_settop(L, top + 1);
+    return 1;
+}
+
+/* Pushes the compiled spec of `name` for `fields` (compiled on first use),
+ * or returns 0 (nothing pushed) before avashear/init.lua ran. */
+static int l_spec_push(lua_State *L, const char *name, const l_field *fields,
+                       int nfields)
+{
+    if (lua_rawgetp(L, LUA_REGISTRYINDEX, name) == LUA_TTABLE) {
+        int same = lua_rawgeti(L, -1, -1) == LUA_TLIGHTUSERDATA
+                   && lua_touserdata(L, -1) == (void *)fields;
+
+        lua_pop(L, 1);
+        if (same)
+            return 1;
+        lua_pop(L, 1);
+        return 0;                       /* another field list: no fast path */
+    }
+    lua_pop(L, 1);
+    if (!l_spec_compile(L, name, fields, nfields))
+        return 0;
+    lua_pushvalue(L, -1);
+    lua_rawsetp(L, LUA_REGISTRYINDEX, name);
+    return 1;
+}
+
+/* 1 if the value at v is certainly fine for an option of this code. */
+static int l_optvalue_ok(lua_State *L, int v, int code, int spec)
+{
+    int isnum, ok;
+    lua_Integer n, i, count;
+
+    switch (code & L_OPT_TYPE) {
+    case L_OPT_NUMBER:
+        return lua_type(L, v) == LUA_TNUMBER;
+    case L_OPT_COUNT:
+        if (lua_type(L, v) != LUA_TNUMBER)
+            return 0;
+        n = lua_tointegerx(L, v, &isnum);
+        return isnum && n >= 0;
+    case L_OPT_STRING:
+        return lua_type(L, v) == LUA_TSTRING;
+    case L_OPT_WORD:
+        if (lua_type(L, v) != LUA_TSTRING)
+            return 0;
+        lua_rawgeti(L, spec, L_OPT_POS(code));
+        lua_pushvalue(L, v);
+        ok = lua_rawget(L, -2) != LUA_TNIL;
+        lua_pop(L, 2);
+        return ok;
+    case L_OPT_FUNCTION:
+        return lua_type(L, v) == LUA_TFUNCTION;
+    case L_OPT_BOOLEAN:
+        return lua_type(L, v) == LUA_TBOOLEAN;
+    case L_OPT_SLOPE:
+        return l_testudata(L, v, L_SLOPE) != NULL;
+    case L_OPT_RHEOLOGY:
+        return l_testudata(L, v, L_RHEOLOGY) != NULL;
+    case L_OPT_RKE:
+        return l_testudata(L, v, L_RKE) != NULL;
+    case L_OPT_PROFILE:
+        return l_testudata(L, v, L_PROFILE) != NULL;
+    case L_OPT_LIST:
+        /* A plain sequence of numbers; with a metatable, # and [] may
+         * differ from the raw ones: the Lua checker decides. */
+        if (lua_type(L, v) != LUA_TTABLE)
+            return 0;
+        if (lua_getmetatable(L, v)) {
+            lua_pop(L, 1);
+            return 0;
+        }
+        n = (lua_Integer)lua_rawlen(L, v);
+        count = 0;
+        lua_pushnil(L);
+        while (lua_next(L, v)) {
+            lua_pop(L, 1);
+            count++;
+        }
+        if (count != n)
+            return 0;
+        for (i = 1; i <= n; i++) {
+            ok = lua_rawgeti(L, v, i) == LUA_TNUMBER;
+            lua_pop(L, 1);
+            if (!ok)
+                return 0;
+        }
+        return 1;
+    default:
+        return 0;
+    }
+}
+
+/* One pass over the table at t: 1 if it certainly passes the Lua checker
+ * with spec, storing the fields given into base and their bits in *given;
+ * 0 if not sure. */
+static int l_opts_read(lua_State *L, int t, int spec, const l_field *fields,
+                       void *base, unsigned *given)
+{
+    lua_Integer required, seen = 0;
+
+    lua_rawgeti(L, spec, 0);
+    required = lua_tointeger(L, -1);
+    lua_pop(L, 1);
+    lua_pushnil(L);
+    while (lua_next(L, t)) {
+        int code, f;
+
+        if (lua_type(L, -2) != LUA_TSTRING) {
+            lua_pop(L, 2);
+            return 0;
+        }
+        lua_pushvalue(L, -2);
+        if (lua_rawget(L, spec) != LUA_TNUMBER) {
+            lua_pop(L, 3);
+            return 0;
+        }
+        code = (int)lua_tointeger(L, -1);
+        lua_pop(L, 1);
+        if (!l_optvalue_ok(L, lua_gettop(L), code, spec)) {
+            lua_pop(L, 2);
+            return 0;
+        }
+        if ((f = L_OPT_FIELD(code)) > 0) {
+            char *field = (char *)base + fields[f - 1].offset;
+
+            if (fields[f - 1].kind == 'z') {
+                size_t v = (size_t)lua_tointeger(L, -1);
+                memcpy(field, &v, sizeof v);
+            } else if (fields[f - 1].kind == 'u') {
+                int slot;
+                memcpy(&slot, field, sizeof slot);
+                lua_copy(L, -1, slot);
+            } else {
+                double v = (double)lua_tonumber(L, -1);
+                memcpy(field, &v, sizeof v);
+            }
+            *given |= 1u << (f - 1);
+        }
+        if (code & L_OPT_REQUIRED)
+            seen++;
+        lua_pop(L, 1);
+    }
+    return seen == required;
+}
+
+unsigned l_readopts(lua_State *L, int arg, const char *name,
+                    const l_field *fields, int nfields, void *base)
+{
+    unsigned given = 0;
+    int k;
+
     arg = lua_absindex(L, arg);
     if (lua_isnoneornil(L, arg)) {      /* f() means f{} */
         if (lua_gettop(L) < arg)
             lua_settop(L, arg);
         lua_newtable(L);
         lua_replace(L, arg);
+    }
+    if (lua_type(L, arg) == LUA_TTABLE
+        && l_spec_push(L, name, fields, nfields)) {
+        int ok = l_opts_read(L, arg, lua_gettop(L), fields, base, &given);
+
+        lua_pop(L, 1);
+        if (ok)
+            return given;
     }
     if (lua_getfield(L, lua_upvalueindex(1), "_check") != LUA_TFUNCTION) {
         lua_pop(L, 1);
@@ -119,6 +452,42 @@ void l_checkopts(lua_State *L, int arg, const char *name)
     lua_pushstring(L, name);
     lua_pushvalue(L, arg);
     lua_call(L, 2, 0);
+    /* The checker passed what the one pass was not sure of: read by name. */
+    given = 0;
+    for (k = 0; k < nfields; k++) {
+        char *field = (char *)base + fields[k].offset;
+        int got;
+
+        if (fields[k].kind == 'z') {
+            size_t v;
+            if ((got = l_optcount(L, arg, fields[k].name, &v)))
+                memcpy(field, &v, sizeof v);
+        } else if (fields[k].kind == 'u') {
+            int slot;
+            lua_pushstring(L, fields[k].name);
+            if ((got = lua_rawget(L, arg) != LUA_TNIL)) {
+                if (l_testudata(L, -1, fields[k].tname) == NULL)
+                    luaL_error(L, "avashear: %s expected for field '%s', got %s",
+                               fields[k].tname, fields[k].name,
+                               luaL_typename(L, -1));
+                memcpy(&slot, field, sizeof slot);
+                lua_copy(L, -1, slot);
+            }
+            lua_pop(L, 1);
+        } else {
+            double v;
+            if ((got = l_optnumber(L, arg, fields[k].name, &v)))
+                memcpy(field, &v, sizeof v);
+        }
+        if (got)
+            given |= 1u << k;
+    }
+    return given;
+}
+
+void l_checkopts(lua_State *L, int arg, const char *name)
+{
+    l_readopts(L, arg, name, NULL, 0, NULL);
 }
 
 void l_positional(lua_State *L, int arg, const char *key)
@@ -187,7 +556,7 @@ void l_setnumber(lua_State *L, const char *key, double v)
 /* callbacks                                                              */
 /* ====================================================================== */
 
-#define L_GUARD "avashear.Guard"
+static const char L_GUARD[] = "avashear.Guard";
 
 typedef struct l_guard {
     int n;
@@ -197,7 +566,7 @@ typedef struct l_guard {
 
 static int l_guard_close(lua_State *L)
 {
-    l_guard *g = luaL_checkudata(L, 1, L_GUARD);
+    l_guard *g = l_checkudata(L, 1, L_GUARD);
 
     while (g->n > 0) {
         g->n--;
@@ -213,7 +582,7 @@ void l_guard_open(lua_State *L)
         {NULL, NULL}
     };
 
-    luaL_newmetatable(L, L_GUARD);
+    l_newmetatable(L, L_GUARD);
     luaL_setfuncs(L, meta, 0);
     lua_pop(L, 1);
 }
@@ -223,7 +592,7 @@ int l_guard_push(lua_State *L)
     l_guard *g = lua_newuserdatauv(L, sizeof *g, 2);
 
     g->n = 0;
-    luaL_setmetatable(L, L_GUARD);
+    l_setmetatable(L, L_GUARD);
     lua_toclose(L, -1);
     return lua_gettop(L);
 }
@@ -311,18 +680,20 @@ int l_callback_call(l_callback *cb, int nargs, const double *args,
 /* engine calls                                                           */
 /* ====================================================================== */
 
+const char l_interrupt_key[] = "avashear.interrupt";
+
 volatile const int *l_interrupt(lua_State *L)
 {
     volatile const int *flag;
 
-    lua_getfield(L, LUA_REGISTRYINDEX, "avashear.interrupt");
+    lua_rawgetp(L, LUA_REGISTRYINDEX, l_interrupt_key);
     flag = lua_touserdata(L, -1);
     lua_pop(L, 1);
     return flag;
 }
 
-int l_failure(lua_State *L, const char *fname, const char *ctx,
-              const ava_error *err, const char *detail)
+int l_failure_message(lua_State *L, const char *fname, const char *ctx,
+                      const ava_error *err, const char *detail)
 {
     const char *msg = err->message[0] ? err->message : ava_strerror(err->status);
     size_t n = ctx != NULL ? strlen(ctx) : 0;
@@ -335,26 +706,46 @@ int l_failure(lua_State *L, const char *fname, const char *ctx,
     case AVA_ENOSTEADY:
     case AVA_ENOCONV:
     case AVA_ENOROOT:
-        luaL_pushfail(L);
         lua_pushfstring(L, "%s: %s", fname, msg);
-        return 2;
+        return L_FAIL_RETURN;
     case AVA_EINTR:
         lua_pushliteral(L, "interrupted");
-        return lua_error(L);
+        return L_FAIL_INTERRUPT;
     case AVA_ECALLBACK: {
         /* Ctrl-C inside a Lua callback surfaces as the callback's error;
          * it is an interrupt, and says so unchanged. */
         volatile const int *flag = l_interrupt(L);
         if (flag != NULL && *flag) {
             lua_pushliteral(L, "interrupted");
-            return lua_error(L);
+            return L_FAIL_INTERRUPT;
         }
     }
-        if (detail != NULL)
-            return luaL_error(L, "%s: %s\n%s", fname, msg, detail);
+        if (detail != NULL) {
+            lua_pushfstring(L, "%s: %s\n%s", fname, msg, detail);
+            return L_FAIL_RAISE;
+        }
         /* fall through */
     default:
-        return luaL_error(L, "%s: %s", fname, msg);
+        lua_pushfstring(L, "%s: %s", fname, msg);
+        return L_FAIL_RAISE;
+    }
+}
+
+int l_failure(lua_State *L, const char *fname, const char *ctx,
+              const ava_error *err, const char *detail)
+{
+    switch (l_failure_message(L, fname, ctx, err, detail)) {
+    case L_FAIL_RETURN:
+        luaL_pushfail(L);
+        lua_insert(L, -2);
+        return 2;
+    case L_FAIL_INTERRUPT:
+        return lua_error(L);
+    default:                    /* where the error happened, as luaL_error */
+        luaL_where(L, 1);
+        lua_insert(L, -2);
+        lua_concat(L, 2);
+        return lua_error(L);
     }
 }
 

@@ -7,18 +7,42 @@
 
 #include "avashear/avashear.h"
 
-#define L_SLOPE    "avashear.Slope"
-#define L_RHEOLOGY "avashear.Rheology"
-#define L_RKE      "avashear.Rke"
-#define L_PROFILE  "avashear.Profile"
-#define L_COLUMN   "avashear.Column"
+/* The type names ("avashear.Slope", ...).  Their addresses also key the
+ * metatables in the registry (l_newmetatable): l_testudata and
+ * l_setmetatable find them by one light-userdata lookup, where the luaL_
+ * functions intern the name first. */
+extern const char l_slope_name[], l_rheology_name[], l_rke_name[],
+    l_profile_name[], l_column_name[];
+#define L_SLOPE    l_slope_name
+#define L_RHEOLOGY l_rheology_name
+#define L_RKE      l_rke_name
+#define L_PROFILE  l_profile_name
+#define L_COLUMN   l_column_name
+
+/* luaL_newmetatable, luaL_testudata, luaL_checkudata and
+ * luaL_setmetatable for a type name above (or another string constant
+ * registered with l_newmetatable). */
+int l_newmetatable(lua_State *L, const char *tname);
+void *l_testudata(lua_State *L, int idx, const char *tname);
+void *l_checkudata(lua_State *L, int idx, const char *tname);
+void l_setmetatable(lua_State *L, const char *tname);
 
 /* ---- objects ------------------------------------------------------------
  * Slopes, rheologies and R assumptions are immutable.  Each userdata starts
- * with its kind (the public constructor's name) and has one user value: the
+ * with its kind (the public constructor's name) and the function that
+ * builds its options table from the C struct, and has one user value: the
  * table of its resolved options, which is what obj:options() copies and
- * obj.field reads, and which anchors the Lua values the C side points to
- * (callback functions, labels). */
+ * obj.field reads.  Objects made of numbers only build that table on first
+ * use (l_object_fields); those that refer to Lua values (callback
+ * functions, labels) store it at once, as it anchors those values. */
+
+typedef struct l_object l_object;
+/* Pushes the options table of obj, built from its C struct. */
+typedef void (*l_fields_fn)(lua_State *L, const l_object *obj);
+struct l_object {
+    const char *kind;
+    l_fields_fn fields;       /* NULL: the table is stored at creation */
+};
 
 /* A Lua function the engine calls back.  L, fn and err are set just before
  * an engine call and are valid only during it: the thread running the call
@@ -32,11 +56,13 @@ typedef struct l_callback {
 
 typedef struct l_slope {
     const char *kind;
+    l_fields_fn fields;
     ava_slope s;
 } l_slope;
 
 typedef struct l_rheology {
     const char *kind;
+    l_fields_fn fields;
     ava_rheology r;           /* r.params points into u */
     l_callback cb;            /* custom_rheology only */
     union {
@@ -48,6 +74,7 @@ typedef struct l_rheology {
 
 typedef struct l_rke {
     const char *kind;
+    l_fields_fn fields;
     ava_rke rke;              /* rke.params points into u */
     l_callback cb;            /* rke.fn only */
     union {
@@ -68,6 +95,7 @@ void l_rheology_open(lua_State *L);
 void l_rke_open(lua_State *L);
 void l_profile_open(lua_State *L);
 void l_column_open(lua_State *L);
+void l_sweep_open(lua_State *L);
 
 int l_slope_new(lua_State *L);
 void l_slope_push(lua_State *L, const ava_slope *s);
@@ -84,26 +112,69 @@ int l_fit_defaults(lua_State *L);
 void l_fit_parameters(lua_State *L);
 int l_column(lua_State *L);
 int l_column_defaults(lua_State *L);
+extern const luaL_Reg l_sweep_funcs[];
+extern const luaL_Reg l_profile_funcs[];
 
-/* ---- problems (l_profile.c), shared by solve, calibrate_angle and fit ---
- * A problem read from an option table (already checked) with the keys
- * slope, rheology, rke, slip, points, policy, tolerance.  Reading leaves on
- * the stack the guard, the objects, their callback slots and the table of
- * the inputs (p.problem: the options that reproduce the profile with
- * ava.solve); they must stay there while the engine runs. */
+/* ---- problems (l_profile.c), shared by solve, calibrate_angle, fit and
+ * the sweeps.  A problem read from an option table with the keys slope,
+ * rheology, rke, slip, points, policy, tolerance, checked first against
+ * the spec of the public function `name` (l_readopts).  Reading
+ * leaves the three objects on the stack (obj: their slots, 0 for no R);
+ * binding pushes a guard and, per Lua callback, its function and error
+ * slot.  They must stay there while the engine runs. */
 typedef struct l_problem {
     ava_problem pb;
-    int guard;
-    int inputs;
+    int obj[3];               /* stack slots of slope, rheology, rke (0: none) */
+    int guard;                /* 0 until a callback is bound */
     int errslot[2];           /* callbacks' error slots (0: none) */
 } l_problem;
 
-void l_problem_read(lua_State *L, int t, l_problem *lp);
+void l_problem_read(lua_State *L, int t, const char *name, l_problem *lp);
+/* Makes the Lua callbacks of the problem's rheology and R assumption
+ * callable by the engine until the calling C function returns (or its
+ * guard slot is closed).  Without callbacks it does nothing. */
+void l_problem_bind(lua_State *L, l_problem *lp);
+/* The option of pb that is a Lua callback ("rheology", then "rke"), or
+ * NULL: such a problem can only be solved on the Lua thread. */
+const char *l_problem_callback(const ava_problem *pb);
 /* l_failure for an engine call on lp by fname ("ava.solve"), whose engine
  * context is fname without "ava." ("solve"); a callback's error is the
  * detail. */
 int l_problem_fail(lua_State *L, const l_problem *lp, const char *fname,
                    const ava_error *err);
+
+/* ---- profiles (l_profile.c) ---------------------------------------------
+ * A profile is one userdata: the engine's struct and its arrays (57 bytes a
+ * point), so the collector sees all of it; its user values are a cache
+ * (arrays built, p.problem, p.branches), and the slope, rheology and R
+ * objects of its problem. */
+
+/* Pushes a new profile of capacity pb->points for problem pb, whose objects
+ * are at the stack slots slope, rheology and rke (0: none); returns the
+ * engine's struct to solve into. */
+ava_profile *l_profile_new(lua_State *L, const ava_problem *pb, int slope,
+                           int rheology, int rke, const char *fname);
+/* Branches 1 .. count-1 of pb (a self-consistent R), whose branch 0 is the
+ * profile at first (0: not kept): new profiles, and p.branches set on all
+ * of them.
+ * Returns AVA_OK, or the status of a failed branch (err filled). */
+int l_profile_branches(lua_State *L, int first, const ava_problem *pb,
+                       const int obj[3], int count, ava_error *err);
+/* Sets p.branches of the profile at idx to the list at branches. */
+void l_profile_set_branches(lua_State *L, int idx, int branches);
+/* Bytes of a profile's arrays, and a profile placed in such memory. */
+size_t l_profile_bytes(size_t capacity);
+void l_profile_place(ava_profile *p, void *mem, size_t capacity);
+/* Resolves the result names in the list at keys to codes, in codes[]
+ * (at most max; unknown names get 0); returns how many. */
+int l_profile_codes(lua_State *L, int keys, int *codes, int max);
+/* Pushes a new table with the pairs of the table at point and room for
+ * extra more: a sweep row, sized once. */
+void l_row_new(lua_State *L, int point, int extra);
+/* row[name] = the scalar result `name` of p, for the names of the list at
+ * keys (codes from l_profile_codes): a sweep row in one call. */
+void l_profile_copy(lua_State *L, const ava_profile *p, int row, int keys,
+                    const int *codes, int n);
 
 /* ---- shared helpers (l_util.c) ------------------------------------------ */
 
@@ -114,8 +185,30 @@ void l_newclass(lua_State *L, const char *tname, const luaL_Reg *meta,
                 const luaL_Reg *methods, lua_CFunction index);
 
 /* Checks the option table at arg against the public spec of `name` (unknown
- * names, types, required options) by calling the Lua checker. */
+ * names, types, required options); nil stands for {}.  The spec is
+ * avashear/options.lua's, compiled on first use; a table of known names
+ * with values of the plain types passes in C, anything else (a mistake, or
+ * a type only the Lua checker knows) goes to the Lua checker core._check,
+ * whose messages are the only ones there are.  name must be a string
+ * constant (its address keys the compiled spec). */
 void l_checkopts(lua_State *L, int arg, const char *name);
+
+/* An option a constructor reads into its struct: the option's name, the
+ * offset of its field, and 'd' (a double), 'z' (a size_t, for an option of
+ * type count) or 'u' (an object of type tname: the field is an int, the
+ * stack slot the value is copied to, checked to be of that type). */
+typedef struct l_field {
+    const char *name;
+    size_t offset;
+    char kind;
+    const char *tname;        /* 'u' only */
+} l_field;
+
+/* l_checkopts, storing the given options of fields (at most 32; one list
+ * per name) into the struct at base, in the same pass over the table.
+ * Returns the bits (1 << k) of the fields given. */
+unsigned l_readopts(lua_State *L, int arg, const char *name,
+                    const l_field *fields, int nfields, void *base);
 
 /* Replaces a non-table, non-nil argument at arg by the table {[key] = arg},
  * for the constructors that also take their one option positionally. */
@@ -132,6 +225,8 @@ void l_setnumber(lua_State *L, const char *key, double v);
 /* The userdata at idx if it is one of the three immutable kinds, or NULL. */
 void *l_toobject(lua_State *L, int idx);
 int l_object_index(lua_State *L);     /* __index closure over methods */
+/* Pushes the options table of the object at idx (building it if needed). */
+void l_object_fields(lua_State *L, int idx);
 int l_object_options(lua_State *L);   /* obj:options() */
 
 /* Callbacks.  l_guard_push pushes a to-be-closed guard; l_callback_bind
@@ -147,8 +242,17 @@ int l_callback_call(l_callback *cb, int nargs, const double *args,
                     double *result);
 void l_guard_open(lua_State *L);
 
-/* The host's interrupt flag, or NULL. */
+/* The host's interrupt flag, or NULL; the registry holds it under the
+ * address of l_interrupt_key. */
+extern const char l_interrupt_key[];
 volatile const int *l_interrupt(lua_State *L);
+
+/* How a failed engine call is reported: nil and a message, a Lua error,
+ * or the error "interrupted". */
+enum { L_FAIL_RETURN, L_FAIL_RAISE, L_FAIL_INTERRUPT };
+/* Pushes the message l_failure reports for err and returns how. */
+int l_failure_message(lua_State *L, const char *fname, const char *ctx,
+                      const ava_error *err, const char *detail);
 
 /* Reports a failed engine call made by fname.  Misuse (EINVAL), lack of
  * memory and a failed callback raise; EINTR raises "interrupted"; honest

@@ -3,7 +3,7 @@
 
     tests/bench/bench.py [--build DIR] [--sets N] [--scipy-sets N]
                          [--rounds R] [--seed S] [--only SECTIONS]
-                         [--markdown FILE]
+                         [--methods KEYS] [--threads N] [--markdown FILE]
 
 Needs a build with the C benchmark programs (DIR/bench/, CMake option
 AVA_BENCH=ON, see tests/bench/CMakeLists.txt), the host program
@@ -16,7 +16,11 @@ that times only its loop (after a warm-up) in CPU time of the process
 (clock_gettime(CLOCK_PROCESS_CPUTIME_ID) in C, time.process_time() in
 Python, os.clock() in Lua): every loop is single-threaded, so on an idle
 machine this is the wall time, and on a shared one it leaves out the time
-other processes held the core.  A figure is the median over the rounds, its spread is
+other processes held the core.  The parallel sweep row (threads = N,
+--threads) is timed by a monotonic wall clock instead, and its speedup is
+against the same sweep on one thread by the same clock in the same round:
+on a shared machine it says how many cores the run got as much as what the
+threads do.  A figure is the median over the rounds, its spread is
 (max - min)/median over the rounds, and a ratio is the median of the
 per-round ratios (both sides measured in the same round).  Every profile
 method writes U_m for every set it ran, and its relative error against the
@@ -242,10 +246,11 @@ def machine(build):
 # ---- 1. steady profiles -----------------------------------------------------
 
 class Method:
-    def __init__(self, key, label, cmd, nsets, env=None, out=None, kit=False):
+    def __init__(self, key, label, cmd, nsets, env=None, out=None, kit=False, clock="cpu"):
         self.key, self.label, self.cmd, self.nsets = key, label, cmd, nsets
-        self.env, self.out, self.kit = env, out, kit
-        self.seconds = []       # per round, for the whole run
+        self.env, self.out, self.kit, self.clock = env, out, kit, clock
+        self.seconds = []       # per round, for the whole run (CPU, or wall for clock "wall")
+        self.walls = []         # per round, wall time where the program reports it
         self.info = {}
 
 
@@ -279,12 +284,17 @@ def section_profiles(a, work, sets, refs, log):
                   max(abs(x) for x in kit_u[i]) for i in range(K))
     checks.append(("kit (C API) vs closed form", "U_m on all %d sets" % len(sets), e_kit,
                    "u(z) on %d sets" % K, e_kit_u, "yes" if e_kit <= 1e-9 and e_kit_u <= 1e-9 else "NO"))
-    log("  refining the NumPy trapezoid until U_m is within 1e-6 everywhere")
-    r = run_json([PY, ref, "refine", "sets=" + sets_csv, "ref=" + refs_txt], env=env)[-1]
-    refine = r["refine"]
+    want = a.methods
     ok = {}
+    refine = 0
+    if want is None or "numpy_fine" in want:
+        log("  refining the NumPy trapezoid until U_m is within 1e-6 everywhere")
+        r = run_json([PY, ref, "refine", "sets=" + sets_csv, "ref=" + refs_txt], env=env)[-1]
+        refine = r["refine"]
     for key, extra, must in (("numpy", ["refine=1"], False), ("numpy_fine", ["refine=%d" % refine], True),
                              ("quad", [], True), ("ivp", [], True)):
+        if want is not None and key not in want and not (key == "numpy" and "numpy_batch" in want):
+            continue
         mode = "numpy" if key.startswith("numpy") else key
         du = os.path.join(work, "check_%s_u.txt" % key)
         run_json([PY, ref, mode, "sets=" + sets_csv, "out=" + o("check_" + key), "limit=%d" % K,
@@ -311,8 +321,13 @@ def section_profiles(a, work, sets, refs, log):
                      out=o("api6"), kit=True))
     M_.append(Method("lua", "(b) Lua: loop of ava.solve (host avashear, default tolerance)",
                      [host, lua, "solve", sets_csv, o("lua")], len(sets), out=o("lua"), kit=True))
-    M_.append(Method("sweep", "(b) Lua: ava.sweep over the sets' index",
+    M_.append(Method("sweep", "(b) Lua: ava.sweep over the sets' index, run = ava.solve",
                      [host, lua, "sweep", sets_csv, o("sweep")], len(sets), out=o("sweep"), kit=True))
+    M_.append(Method("problem", "(b) Lua: ava.sweep, problem = the options of ava.solve",
+                     [host, lua, "problem", sets_csv, o("problem")], len(sets), out=o("problem"), kit=True))
+    M_.append(Method("threads", "(b) Lua: ava.sweep, problem =, threads = %d (wall time)" % a.threads,
+                     [host, lua, "threads", sets_csv, o("threads"), str(a.threads)], len(sets),
+                     out=o("threads"), kit=True, clock="wall"))
     M_.append(Method("construct", "(b) Lua, diagnostic: building slope, law and R only, no solve",
                      [host, lua, "construct", sets_csv, o("construct")], len(sets)))
     M_.append(Method("prebuilt", "(b) Lua, diagnostic: ava.solve alone on prebuilt objects",
@@ -343,6 +358,8 @@ def section_profiles(a, work, sets, refs, log):
                      out=o("lobatto")))
     by = {m.key: m for m in M_}
     timed = [m for m in M_ if ok.get(m.key.replace("_batch", ""), True) or m.key == "numpy_batch"]
+    if want is not None:
+        timed = [m for m in timed if m.key in want or m.key == "api"]
     for k in ("numpy_fine", "quad", "ivp"):
         if not ok.get(k, True):
             log("  CHECK FAILED for %s: not timed" % k)
@@ -352,7 +369,8 @@ def section_profiles(a, work, sets, refs, log):
         log("profiles: round %d of %d" % (r + 1, a.rounds))
         for m in order:
             res = run_json(m.cmd, env=m.env)[-1]
-            m.seconds.append(res["seconds"])
+            m.seconds.append(res["wall"] if m.clock == "wall" else res["seconds"])
+            m.walls.append(res.get("wall", res["seconds"]))
             m.info = res
 
     # -- errors against the closed form --
@@ -376,11 +394,20 @@ def section_profiles(a, work, sets, refs, log):
                      fmt_e(m.err_thin) if m.out else "-"])
     text = table(["method", "profiles/s", "per profile", "spread", "time / C API", "spread",
                   "U_m error max (median)", "U_m error 8448"], rows)
+    if "threads" in by and by["threads"].seconds and "problem" in by and by["problem"].walls:
+        # the parallel row against the same sweep on one thread, wall times of the same round
+        sp = [p / t for p, t in zip(by["problem"].walls, by["threads"].seconds)]
+        by["threads"].speedup = sp
+        text += ("\n\nParallel sweep: threads = %d against threads = 1 (both the problem form, wall time "
+                 "of the same round): speedup %.2fx (spread %s, %d online processors, load average "
+                 "%.2f at the end); the CPU time of all threads was %.2f times the wall time in the "
+                 "last round." % (a.threads, median(sp), fmt_pct(spread(sp)), os.cpu_count() or 0,
+                                  os.getloadavg()[0], by["threads"].info["seconds"] / by["threads"].info["wall"]))
     api_info = api.info
     notes = ("Kit work per point (evaluations of the law, accepted panels per output interval): "
              + "; ".join("tolerance %g: %.2f, %.2f" % (by[k].info["tolerance"], by[k].info["evaluations_per_point"],
                                                        by[k].info["panels_per_interval"])
-                         for k in ("api", "api10", "api6")) + ".")
+                         for k in ("api", "api10", "api6") if by[k].info) + ".")
     ctext = table(["check", "what", "max rel. difference", "what", "max rel. difference", "passed"],
                   [[c[0], c[1], fmt_e(c[2]), c[3], fmt_e(c[4]), c[5]] for c in checks])
     return {"text": text, "checks": ctext, "notes": notes, "by": by, "refine": refine, "ns": ns}
@@ -544,10 +571,15 @@ def main():
     ap.add_argument("--fit-time", type=float, default=0.6)
     ap.add_argument("--scaling-time", type=float, default=0.5)
     ap.add_argument("--only", default="profiles,fit,column,scaling")
+    ap.add_argument("--methods", help="profiles: only these rows (comma-separated keys: api, api10, api6, "
+                    "lua, sweep, problem, threads, construct, prebuilt, numpy, numpy_fine, numpy_batch, quad, "
+                    "ivp, trap, lobatto2, lobatto; api is always run)")
+    ap.add_argument("--threads", type=int, default=2, help="threads of the parallel sweep row (default 2)")
     ap.add_argument("--markdown", help="also write the report to this file")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args()
     a.build = os.path.abspath(a.build)
+    a.methods = set(a.methods.split(",")) if a.methods else None
     only = set(a.only.split(","))
     work = os.path.join(a.build, "bench-work")
     os.makedirs(work, exist_ok=True)
@@ -596,16 +628,21 @@ def main():
             m = by[k]
             r = [1 / x for x in m.ratio] if inv else m.ratio
             return median(r), spread(r)
-        for k, name, want in (("sweep", "ava.sweep reaches >= 80% of the C API's throughput", 0.8),
+        for k, name, want in (("sweep", "ava.sweep (run = ava.solve) reaches >= 80% of the C API's throughput", 0.8),
+                              ("problem", "ava.sweep (problem =) reaches >= 80% of the C API's throughput", 0.8),
                               ("lua", "a Lua loop of ava.solve reaches >= 80% of the C API's throughput", 0.8)):
-            r, s = ratio(k, True)
-            targets.append((name, "%.0f%% (spread %s)" % (100 * r, fmt_pct(s)), r >= want))
-        r, s = ratio("trap", True)
-        targets.append(("C API within 3x of the minimal loop (trapezoid, the literal limit)",
-                        "%.3gx (spread %s)" % (r, fmt_pct(s)), r <= 3))
-        r, s = ratio("lobatto2", True)
-        targets.append(("C API within 3x of the minimal loop (paired Lobatto: the kit's rule and accuracy)",
-                        "%.3gx (spread %s)" % (r, fmt_pct(s)), r <= 3))
+            if k in by and by[k].seconds:
+                r, s = ratio(k, True)
+                targets.append((name, "%.0f%% (spread %s)" % (100 * r, fmt_pct(s)), r >= want))
+        if "threads" in by and getattr(by["threads"], "speedup", None):
+            sp = by["threads"].speedup
+            targets.append(("parallel sweep, threads = %d: speedup against threads = 1 (no target)" % a.threads,
+                            "%.2fx (spread %s)" % (median(sp), fmt_pct(spread(sp))), True))
+        for k, name in (("trap", "C API within 3x of the minimal loop (trapezoid, the literal limit)"),
+                        ("lobatto2", "C API within 3x of the minimal loop (paired Lobatto: the kit's rule and accuracy)")):
+            if k in by and by[k].seconds:
+                r, s = ratio(k, True)
+                targets.append((name, "%.3gx (spread %s)" % (r, fmt_pct(s)), r <= 3))
         for k, name, want in (("numpy", "kit >= 20x faster than NumPy (201-point trapezoid)", 20),
                               ("numpy_fine", "kit >= 20x faster than NumPy refined to 1e-6", 20),
                               ("quad", "kit >= 100x faster than SciPy quad", 100),
@@ -654,7 +691,6 @@ def main():
         out.append("\n## Targets (issue 7)\n")
         out.append(table(["target", "measured", "met"],
                          [[n, v, "yes" if ok else "NO"] for n, v, ok in targets]))
-    out.append("\nParallel sweeps (`threads =`) are not measured: the binding work they need is not in yet.")
     out.append("\nTotal benchmark time %.0f s; load average %.2f %.2f %.2f at the end." %
                ((time.time() - t_start,) + os.getloadavg()))
     text = "\n".join(out) + "\n"

@@ -1,6 +1,6 @@
 -- bench_lua.lua: the Lua side of the profile benchmark, as a user writes it.
 --
---   avashear tests/bench/bench_lua.lua MODE SETS OUT
+--   avashear tests/bench/bench_lua.lua MODE SETS OUT [THREADS]
 --
 -- MODE:
 --   solve      a plain loop: for every set, build the slope, the law and the
@@ -8,19 +8,26 @@
 --   sweep      the same through ava.sweep{ over = { i = 1..n }, run = ... }
 --              (the sets are not a grid, so the sweep runs over their index),
 --              keep_profiles = false
+--   problem    ava.sweep's problem form: problem = function(v) returns the
+--              options of ava.solve, the sweep solves them (threads = 1)
+--   threads    the problem form with threads = THREADS (default 2)
 --   construct  the loop without ava.solve: what building the three objects
 --              from option tables costs (a diagnostic of the binding)
 --   prebuilt   the objects of every set built first (not timed), then the
 --              loop of ava.solve alone: what one call costs beyond the C API
 --              (a diagnostic of the binding)
 --
--- Prints one JSON line (CPU seconds from os.clock, the clock of the C and
--- Python benchmarks too) and writes U_m, one a line, to OUT.
--- The loop is warmed up on the first sets before it is timed.
+-- Prints one JSON line: CPU seconds from os.clock (the clock of the C and
+-- Python benchmarks too; with several threads, the CPU time of all of
+-- them) and "wall", seconds of a monotonic clock; writes U_m, one a line,
+-- to OUT.  The loop is warmed up on the first sets before it is timed.
 local ava = require "avashear"
 
 local mode, sets_path, out_path = arg[1], arg[2], arg[3]
-assert(mode and sets_path and out_path, "usage: bench_lua.lua MODE SETS OUT")
+local threads = math.tointeger(tonumber(arg[4] or "2"))
+assert(mode and sets_path and out_path and threads,
+       "usage: bench_lua.lua MODE SETS OUT [THREADS]")
+local wallclock = require("avashear.core")._wallclock
 
 local sets = {}
 do
@@ -39,6 +46,16 @@ local n = #sets
 
 local function solve_one(s)
   return ava.solve{
+    slope = ava.slope{ angle = s.angle, height = s.height,
+                       density = 350, gravity = 9.81 },
+    rheology = ava.buser_bartelt{ friction = s.friction,
+                                  production_decay = s.production_decay },
+    rke = ava.rke.exponential{ mean = s.mean_rke, depth = s.depth },
+  }
+end
+
+local function problem_one(s)
+  return {
     slope = ava.slope{ angle = s.angle, height = s.height,
                        density = 350, gravity = 9.81 },
     rheology = ava.buser_bartelt{ friction = s.friction,
@@ -73,6 +90,19 @@ elseif mode == "sweep" then
     }
     for k, row in ipairs(rows) do um[first + k - 1] = row.mean_velocity end
   end
+elseif mode == "problem" or mode == "threads" then
+  local nthreads = mode == "threads" and threads or 1
+  run = function(first, last)
+    local index = {}
+    for i = first, last do index[#index + 1] = i end
+    local rows = ava.sweep{
+      over = { i = index },
+      problem = function(v) return problem_one(sets[v.i]) end,
+      keep_profiles = false,
+      threads = nthreads,
+    }
+    for k, row in ipairs(rows) do um[first + k - 1] = row.mean_velocity end
+  end
 elseif mode == "prebuilt" then
   local built = {}
   for i = 1, n do built[i] = { construct_one(sets[i]) } end
@@ -92,12 +122,13 @@ end
 
 run(1, math.min(n, 500))                           -- warm-up
 collectgarbage()
-local t0 = os.clock()
+local w0, t0 = wallclock(), os.clock()
 run(1, n)
-local t = os.clock() - t0
+local t, w = os.clock() - t0, wallclock() - w0
 
 local f = assert(io.open(out_path, "w"))
 for i = 1, n do f:write(string.format("%.17g\n", um[i])) end
 f:close()
-print(string.format('{"mode": "lua", "lua_mode": "%s", "sets": %d, "seconds": %.9g, "lua": "%s"}',
-                    mode, n, t, _VERSION))
+print(string.format('{"mode": "lua", "lua_mode": "%s", "sets": %d, "seconds": %.9g, '
+                    .. '"wall": %.9g, "threads": %d, "lua": "%s"}',
+                    mode, n, t, w, mode == "threads" and threads or 1, _VERSION))

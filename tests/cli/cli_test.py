@@ -485,10 +485,11 @@ def t_interrupt_solver():
 
 
 def t_interrupt_engine():
-    """Ctrl-C inside one long engine call (a calibration of about 8 s) stops
-    it at once: the engine polls the flag the host hands to the binding."""
+    """Ctrl-C inside one long engine call (a calibration of a few seconds:
+    3e6 points, as the engine got faster) stops it at once: the engine
+    polls the flag the host hands to the binding."""
     calibrate = SOLVE.replace("ava.solve{", "ava.calibrate_angle{ "
-                              "mean_velocity = 5.4, points = 1000000, ")
+                              "mean_velocity = 5.4, points = 3000000, ")
     rc, out, err = interrupt([], stdin="print('calibrating') local a = "
                              + calibrate + "\nprint('after')\n",
                              wait_for="calibrating", delay=1.0)

@@ -687,10 +687,10 @@ def t_cpu_c_code():
 
 
 def t_cpu_engine():
-    """A long engine call (a calibration of about 8 s) polls the flag that
-    the CPU limit sets: it stops at the limit, and catching its error does
-    not save the script."""
-    calibrate = SOLVE % ", mean_velocity = 5.4, points = 1000000"
+    """A long engine call (a calibration of a few seconds: 3e6 points, as
+    the engine got faster) polls the flag that the CPU limit sets: it stops
+    at the limit, and catching its error does not save the script."""
+    calibrate = SOLVE % ", mean_velocity = 5.4, points = 3000000"
     calibrate = calibrate.replace("ava.solve{", "ava.calibrate_angle{")
     code = ('local ava = require "avashear"\n'
             "print(pcall(function() return " + calibrate + " end))\n"

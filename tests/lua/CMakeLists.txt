@@ -19,13 +19,16 @@ foreach(spec module rheology rke solve calibrate errors callback fit)
   ava_lua_spec(${spec})
 endforeach()
 
-# ava.column: the spec also runs the host program to interrupt a run by Ctrl-C.
-ava_lua_spec(column)
-set_tests_properties(lua_column PROPERTIES TIMEOUT 300)
-if(TARGET avashear_cli)
-  set_property(TEST lua_column APPEND PROPERTY ENVIRONMENT
-               "AVASHEAR_HOST=$<TARGET_FILE:avashear_cli>")
-endif()
+# ava.column and ava.sweep: the specs also run the host program to
+# interrupt a run by Ctrl-C.
+foreach(spec column sweep)
+  ava_lua_spec(${spec})
+  set_tests_properties(lua_${spec} PROPERTIES TIMEOUT 300)
+  if(TARGET avashear_cli)
+    set_property(TEST lua_${spec} APPEND PROPERTY ENVIRONMENT
+                 "AVASHEAR_HOST=$<TARGET_FILE:avashear_cli>")
+  endif()
+endforeach()
 
 add_executable(lua_interrupt_test interrupt_test.c)
 target_link_libraries(lua_interrupt_test PRIVATE avashear_lua PkgConfig::LUA)

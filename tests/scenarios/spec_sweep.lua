@@ -134,7 +134,10 @@ check.it("misuse names the option", function()
               "'order' names 'y'")
   check.match(check.error_of(sweep, { over = { x = { 1 } }, run = solve,
                                       threads = 4 }),
-              "threads = 4: parallel sweeps are not available yet")
+              "threads = 4 needs 'problem'")
+  check.match(check.error_of(sweep, { over = { x = { 1 } }, run = solve,
+                                      threads = 1.5 }),
+              "threads = 1.5 is not an integer in %[0, 256%] or \"all\"")
   check.match(check.error_of(sweep, { over = { x = { 1 } }, run = solve,
                                       on_error = "ignore" }),
               "'on_error' must be 'raise' or 'record'")
