@@ -173,7 +173,7 @@ end
 
 local function check_self(self, method)
   if getmetatable(self) ~= Comparison then
-    error(format("comparison:%s: call it with a colon (comparison:%s(...)), got %s", method, method,
+    error(format("ava.compare comparison:%s: call it with a colon (comparison:%s(...)), got %s", method, method,
                  type(self)), 3)
   end
 end

@@ -159,8 +159,15 @@ local Rows = {}
 Rows.__index = Rows
 Rows.__name = "avashear.SweepRows"
 
+local function check_self(self, method)
+  if getmetatable(self) ~= Rows then
+    error(format("ava.sweep rows:%s: call it with a colon (rows:%s(...)), got %s", method, method, type(self)), 3)
+  end
+end
+
 -- The values of one column, in row order (nil where a row has none).
 function Rows:column(name)
+  check_self(self, "column")
   local values = {}
   for i, row in ipairs(self) do values[i] = row[name] end
   return values
@@ -168,6 +175,7 @@ end
 
 -- Column specs: the parameters, then the result fields any row has.
 function Rows:columns()
+  check_self(self, "columns")
   local columns = {}
   for _, name in ipairs(self.order) do
     columns[#columns + 1] = { key = name, title = name:gsub("_", " ") }
@@ -221,6 +229,7 @@ end
 -- Writes the rows as CSV (atomically), one column per table column, units
 -- in the header names.  Profiles themselves are not written.
 function Rows:write_csv(path)
+  check_self(self, "write_csv")
   local csv = require "avashear.csv"
   local columns = self:columns()
   local header, out = {}, {}

@@ -155,7 +155,11 @@ describe("the helpers' argument errors", function()
     expect_equal(message_of(ava.compare.format_table, { columns = { 3 }, rows = {} }),
                  "avashear.compare.format_table: columns[1] must be a table, got number")
     local c = ava.compare{ ava.solve{ slope = s, rheology = ava.buser_bartelt{}, points = 5 } }
+    local rows = ava.sweep{ over = { angle = { 20 } }, keep_profiles = false,
+                            run = function(v) return v.angle end }
+    expect_equal(message_of(rows.column, 5),
+                 "ava.sweep rows:column: call it with a colon (rows:column(...)), got number")
     expect_equal(message_of(c.column, 5),
-                 "comparison:column: call it with a colon (comparison:column(...)), got number")
+                 "ava.compare comparison:column: call it with a colon (comparison:column(...)), got number")
   end)
 end)
