@@ -51,6 +51,7 @@
 #include <string.h>
 #include <sys/time.h>
 
+#include "fuzz_budget.h"
 #include "avashear/avashear.h"
 #include "fuzz_input.h"
 
@@ -142,14 +143,6 @@ static void on_budget(int sig)
     budget_hit = 1;
 }
 
-static void arm_budget(long ms)
-{
-    struct itimerval t;
-    memset(&t, 0, sizeof t);
-    t.it_value.tv_sec = ms / 1000;
-    t.it_value.tv_usec = (ms % 1000) * 1000;
-    setitimer(ITIMER_VIRTUAL, &t, NULL);
-}
 
 /* AVA_FUZZ_KNOWN=overflow,message (see the top of the file). */
 static int tolerate_overflow, tolerate_message;
@@ -1071,12 +1064,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         tolerate_message = k && strstr(k, "message") != NULL;
         if (tolerate_overflow || tolerate_message) atexit(report_tolerated);
     }
-    arm_budget(0);
+    fz_arm_budget(0);
     memset(&C, 0, sizeof C);
     budget_hit = 0;
     fz_extreme_seen = 0;
     if (setjmp(skip_input)) goto done;
-    if (budget_ms > 0) arm_budget(budget_ms);
+    if (budget_ms > 0) fz_arm_budget(budget_ms);
     C.mode = fz_below(&rd, 8);
     size_t max_points = C.mode < 5 ? MAX_POINTS : MAX_POINTS_ITERATIVE;
     decode_problem(&rd, max_points);
@@ -1091,7 +1084,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     default: run_solve(&rd); break;
     }
 done:
-    arm_budget(0);
+    fz_arm_budget(0);
     if (verbose > 0 && budget_hit) fprintf(stderr, "fuzz: CPU budget of %ld ms reached\n", budget_ms);
     while (C.ncleanup > 0) {
         C.ncleanup--;

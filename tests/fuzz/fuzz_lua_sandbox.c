@@ -79,6 +79,7 @@
 #include <lua.h>
 #include <lauxlib.h>
 
+#include "fuzz_budget.h"
 #include "host.h"
 #include "sandbox.h"
 
@@ -349,14 +350,6 @@ static void on_budget(int sig)
     budget_hit = 1;
 }
 
-static void arm_budget(long ms)
-{
-    struct itimerval t;
-    memset(&t, 0, sizeof t);
-    t.it_value.tv_sec = ms / 1000;
-    t.it_value.tv_usec = (ms % 1000) * 1000;
-    setitimer(ITIMER_VIRTUAL, &t, NULL);
-}
 
 /* report(name, message), for the setup chunk's check. */
 static int l_report(lua_State *L)
@@ -636,10 +629,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     budget_hit = 0;
     t0 = clock();
     if (budget_ms > 0)
-        arm_budget(budget_ms);
+        fz_arm_budget(budget_ms);
     status = run_chunk(L, size > 1 ? (const char *)data + 1 : "",
                        size > 1 ? size - 1 : 0, "=input", 0);
-    arm_budget(0);
+    fz_arm_budget(0);
     cpu = (double)(clock() - t0) / CLOCKS_PER_SEC;
     if (out >= 0) {
         fflush(stdout);
