@@ -403,24 +403,31 @@ local function run_problems(over, problem, rows, opts, threads, state)
       items[count], batch[count] = item, row
     end
     -- The batch before this one goes first: its rows come first.
+    -- A batch stays in state.pending until its rows are placed, so that an
+    -- interrupt anywhere in between leaves it to sweep.run's recovery
+    -- (placing a batch twice writes the same rows).
     local pending = state.pending
     if pending then
-      state.pending = nil
       local err = place(pending)
+      state.pending = nil
       if err then return err end
     end
     if stop then
       -- The points built before the stop are finished rows.
       if count > 0 then
-        if threads > 1 then c.job = core._batch_start(items, threads, keep) end
+        if threads > 1 then
+          state.pending = c
+          c.job = core._batch_start(items, threads, keep)
+        end
         local err = place(c)
+        state.pending = nil
         if err then return err end
       end
       return stop
     end
     if threads > 1 then
-      c.job = core._batch_start(items, threads, keep)
       state.pending = c
+      c.job = core._batch_start(items, threads, keep)
     else
       local err = place(c)
       if err then return err end
@@ -429,8 +436,9 @@ local function run_problems(over, problem, rows, opts, threads, state)
   end
   local pending = state.pending
   if pending then
+    local err = place(pending)
     state.pending = nil
-    return place(pending)
+    return err
   end
   return nil
 end
@@ -555,6 +563,8 @@ function sweep.run(opts)
       -- for it and keep its finished rows.
       local pending = state.pending
       state.pending = nil
+      -- a window of one instruction after _batch_start may leave job unset:
+      -- then the batch is solved again here, on this thread
       pcall(state.place, pending)
     end
   else

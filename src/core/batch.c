@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <signal.h>
 #include <stdlib.h>
+#include <string.h>
 #include <unistd.h>
 
 #include "internal.h"
@@ -36,7 +37,7 @@ static void solve_share(const share *w)
 
         if (pb->interrupt && *pb->interrupt) {
             w->status[i] = ava_error_set(e, AVA_EINTR, "solve: interrupted before it started");
-            if (!w->out) w->scalars[i].points = 0;
+            if (!w->out) memset(&w->scalars[i], 0, sizeof w->scalars[i]);   /* NULL arrays, capacity 0 */
         } else if (w->out) {
             w->status[i] = ava_solve(pb, w->out[i], e);
         } else {
@@ -116,12 +117,21 @@ static void batch_launch(ava_batch *b, size_t first)
 {
     sigset_t all, old;
     int masked;
+    /* 1 MiB of stack each (the solver's frames need a few tens of kB): the
+     * default 8 MiB would count against a sandbox's data limit. */
+    pthread_attr_t attr;
+    int have_attr = pthread_attr_init(&attr) == 0;
+    if (have_attr && pthread_attr_setstacksize(&attr, (size_t)1 << 20) != 0) {
+        pthread_attr_destroy(&attr);
+        have_attr = 0;
+    }
 
     sigfillset(&all);
     masked = pthread_sigmask(SIG_SETMASK, &all, &old) == 0;
     for (size_t t = first; t < b->threads; t++)
-        b->started[t] = pthread_create(&b->tid[t], NULL, worker, &b->w[t]) == 0;
+        b->started[t] = pthread_create(&b->tid[t], have_attr ? &attr : NULL, worker, &b->w[t]) == 0;
     if (masked) pthread_sigmask(SIG_SETMASK, &old, NULL);
+    if (have_attr) pthread_attr_destroy(&attr);
 }
 
 int ava_batch_start(ava_batch **batch, const ava_problem *problems,

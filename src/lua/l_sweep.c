@@ -78,7 +78,7 @@ typedef struct l_batch {
 /* Pushes the objects of the problem at item and fills lp's slots. */
 static void l_batch_problem(lua_State *L, int item, l_problem *lp)
 {
-    const l_pending *o = lua_touserdata(L, item);
+    const l_pending *o = l_checkudata(L, item, L_PROBLEM);
     int k;
 
     lp->pb = o->pb;
@@ -299,7 +299,10 @@ static int l_batch_start(lua_State *L)
     job->m = m;
     job->threads = (int)threads;
     job->keep = keep;
-    lua_pushvalue(L, 1);
+    /* The job's own copy of the problems (slot 5): the threads read their
+     * objects, which the caller's table could drop while they run. */
+    lua_createtable(L, m, 0);
+    lua_pushvalue(L, 5);
     lua_setiuservalue(L, 4, L_JOB_ITEMS);
     /* In the Lua heap (the collector and a sandbox's cap see them), in
      * order of alignment: problems, scalars, profile pointers, statuses,
@@ -333,6 +336,8 @@ static int l_batch_start(lua_State *L)
                 return luaL_error(L, "ava.sweep: threads = %d cannot run a "
                                   "problem whose %s is a Lua function",
                                   (int)threads, cb);
+            lua_pushvalue(L, -1);
+            lua_rawseti(L, 5, j);
             job->pbs[n] = o->pb;
             job->pbs[n].interrupt = l_interrupt(L);
             if (o->pb.points > most)

@@ -330,3 +330,29 @@ print(ok, ava.sweep.last == rows)
     expect_true(os.time() - t0 < 60, "stopped early")
   end)
 end)
+
+describe("core._batch_start", function()
+  it("keeps its problems alive while the threads read them", function()
+    -- The caller's table is emptied and the collector run while the batch
+    -- solves: the job's own copy of the problems keeps their objects.
+    local core = require "avashear.core"
+    local items, want = {}, {}
+    for i = 1, 32 do
+      local opts = { slope = s, points = 501, rheology = ava.buser_bartelt{ friction = 0.15 + 0.005 * i },
+                     rke = ava.rke.exponential{ mean = 300, depth = 0.2 } }
+      want[i] = ava.solve(opts).mean_velocity
+      items[i] = core._problem(opts)
+    end
+    local job = core._batch_start(items, 2, false)
+    for i = 1, #items do items[i] = nil end
+    for _ = 1, 5 do
+      collectgarbage()
+      local junk = {}
+      for k = 1, 20000 do junk[k] = { k } end
+    end
+    local rows, out = {}, {}
+    for i = 1, 32 do rows[i] = { i = i } end
+    core._batch_rows(job, rows, out, 1, { "mean_velocity" }, false)
+    for i = 1, 32 do expect_equal(out[i].mean_velocity, want[i]) end
+  end)
+end)
