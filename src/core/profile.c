@@ -343,7 +343,13 @@ static inline void accept(integ *I, const ava__node *const nd[5], double g5, dou
     /* u at the inner nodes from the interpolant's running integral; at the
      * ends it is u and u + g5 (LOB_A's first row is 0, its last LOB_W). */
     double u1 = u + hw * s1, u2 = u + hw * s2, u3 = u + hw * s3, ub = u + g5;
-    if (u_mid) *u_mid = u2;
+    if (u_mid) {
+        /* The quartic's half-panel weights include a negative one, so where
+         * gdot varies sharply (within the tolerance) u2 may leave [u, ub]
+         * by a rounding-sized amount; u is monotone in z (fuzz finding F13). */
+        double lo = u < ub ? u : ub, hi = u < ub ? ub : u;
+        *u_mid = u2 < lo ? lo : u2 > hi ? hi : u2;
+    }
     double U2 = LOB_W[0] * u * u + LOB_W[1] * u1 * u1 + LOB_W[2] * u2 * u2 +
                 LOB_W[3] * u3 * u3 + LOB_W[4] * ub * ub;
     if (I->split) {
