@@ -445,7 +445,7 @@ def section_fit(a, work, log):
     mev = {k: sum(x["model_evaluations"] for x in info[k]) / len(info[k]) for k in ("closed", "numeric")}
     rows = []
     errs = {"kit": e_kit}
-    for key, label in (("kit", "ava_fit (GSL LM, central differences), the kit's solver as model"),
+    for key, label in (("kit", "ava_fit (GSL LM, Jacobian from sensitivities), the kit's solver as model"),
                        ("numeric", "curve_fit, model integrated by quad (like for like)"),
                        ("closed", "curve_fit, closed-form model (only this law has one)")):
         t = times[key]
