@@ -33,19 +33,6 @@ local function tmpdir()
   return d
 end
 
--- Runs shell command cmd; its stdout and stderr, and its exit code.
-local function shell(cmd)
-  local err = os.tmpname()
-  local pipe = io.popen(cmd .. " 2>" .. err)
-  local out = pipe:read("a")
-  local _, _, code = pipe:close()
-  local f = io.open(err)
-  local e = f:read("a")
-  f:close()
-  os.remove(err)
-  return out, e, code
-end
-
 local function lua_env()
   return ("LUA_PATH=%q LUA_CPATH=%q "):format(package.path, package.cpath)
 end

@@ -57,6 +57,19 @@ function expect_match(s, pattern)
 end
 
 -- The error message of f(...), with the leading "file:line: " removed.
+-- Runs shell command cmd; its stdout and stderr, and its exit code.
+function shell(cmd)
+  local err = os.tmpname()
+  local pipe = io.popen(cmd .. " 2>" .. err)
+  local out = pipe:read("a")
+  local _, _, code = pipe:close()
+  local f = io.open(err)
+  local e = f:read("a")
+  f:close()
+  os.remove(err)
+  return out, e, code
+end
+
 function error_of(f, ...)
   local ok, err = pcall(f, ...)
   if ok then fail("expected an error, got none") end

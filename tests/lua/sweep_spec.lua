@@ -277,18 +277,6 @@ describe("threads", function()
 end)
 
 describe("Ctrl-C in a parallel sweep", function()
-  local function shell(cmd)
-    local err = os.tmpname()
-    local pipe = io.popen(cmd .. " 2>" .. err)
-    local out = pipe:read("a")
-    local _, _, code = pipe:close()
-    local f = io.open(err)
-    local e = f:read("a")
-    f:close()
-    os.remove(err)
-    return out, e, code
-  end
-
   it("stops it and keeps the finished rows in order (host program)", function()
     local host = os.getenv("AVASHEAR_HOST")
     if not host then print("       (skipped: AVASHEAR_HOST not set)") return end
