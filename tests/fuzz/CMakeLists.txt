@@ -27,6 +27,7 @@ if(AVA_FUZZ)
   list(TRANSFORM ava_core_sources PREPEND "${ava_core_dir}/")
   add_library(avashear_fuzzcov STATIC ${ava_core_sources})
   target_include_directories(avashear_fuzzcov PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  find_package(Threads REQUIRED)   # imported targets are scoped to their folder
   target_link_libraries(avashear_fuzzcov PUBLIC GSL::gsl Threads::Threads m)
   target_compile_options(avashear_fuzzcov PRIVATE -fsanitize=fuzzer-no-link ${ava_fuzz_flags})
 endif()
