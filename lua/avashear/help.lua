@@ -399,6 +399,22 @@ local function lua_name(f)
   return nil
 end
 
+-- The pure-Lua helpers (compare, sweep, plot, csv, scenario) are described
+-- in avashear.helpers_doc, not avashear.options: the entries for name or
+-- for its first component ("csv.write" -> "csv"), as plain text.
+local function helper_text(name)
+  local ok, docs = pcall(require, "avashear.helpers_doc")
+  if not ok or type(docs) ~= "table" then return nil end
+  local head = name:match("^[^.]+")
+  local out = {}
+  for _, h in ipairs(docs) do
+    if h.name == name or h.name == head then
+      out[#out + 1] = "ava." .. h.name .. ": " .. (h.text:gsub("`", ""):gsub("\n", "\n  "))
+    end
+  end
+  return #out > 0 and table.concat(out, "\n") or nil
+end
+
 --- The help text for x: nil or the module (the list), a name, a function,
 --- group or method of the module, or any other value.
 function M.text(x)
@@ -432,6 +448,8 @@ function M.text(x)
   if type(group) == "table" and not is_callable(group) and name_of[group] == name then
     return list_text(name .. ".", names, opts)
   end
+  local helper = helper_text(name)
+  if helper then return helper end
   for _, n in ipairs(names) do
     if n == name then
       return display(name) .. ": no documentation in avashear.options"

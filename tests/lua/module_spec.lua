@@ -133,3 +133,22 @@ describe("help data (ava._options)", function()
     end
   end)
 end)
+
+describe("help for the pure-Lua helpers", function()
+  local help = require "avashear.help"
+  local docs = require "avashear.helpers_doc"
+  it("shows avashear.helpers_doc's entries, the source of docs/lua-api.md's section", function()
+    local text = help.text("sweep")
+    expect_match(text, "^ava%.sweep: ava%.sweep{ over = { name = {values%.%.%.}")
+    expect_match(text, "\nava%.sweep: ava%.sweep{ over =, problem = function%(v%)")   -- both entries
+    expect_match(help.text("csv.write"), "^ava%.csv: ava%.csv%.read%(path")
+    expect_match(help.text(ava.compare), "^ava%.compare: ava%.compare{ p1, p2")
+    expect_match(help.text("scenario.options"), "^ava%.scenario: ava%.scenario%.options%(name, defaults")
+    local names = {}
+    for _, h in ipairs(docs) do names[h.name] = true end
+    for _, n in ipairs{ "compare", "sweep", "plot", "csv", "scenario" } do
+      expect_true(names[n], n .. " is documented")
+      expect_true(not help.text(n):find("no documentation"), "help " .. n)
+    end
+  end)
+end)
