@@ -530,6 +530,15 @@ static void diffuse(col *c, double dt, double kappa, double decay, const ava_bc 
     thomas(M, sub, diag, sup, x);
     *in_base = base->kind == AVA_BC_FLUX ? base->value : 2 * k * (vb - x[0]);
     *in_top = top->kind == AVA_BC_FLUX ? top->value : 2 * k * (vt - x[M - 1]);
+    /* Flux form: each cell is updated again from the face fluxes of the
+     * solution, so the sum over cells telescopes and the balance holds to
+     * rounding even where k dt/dz^2 is huge and the tridiagonal solve's own
+     * residual is not small against dz/dt (fuzz finding F14). */
+    for (size_t j = 1; j < M; j++) sub[j] = k * (x[j - 1] - x[j]);   /* up through face j */
+    for (size_t j = 0; j < M; j++) {
+        double in = j == 0 ? *in_base : sub[j], out = j + 1 < M ? sub[j + 1] : -*in_top;
+        x[j] = (dz / dt * xold[j] + dz * src[j] + in - out) / (dz / dt + dz * decay);
+    }
 }
 
 /* R_m/R(0) = (z0/h)(1 - exp(-h/z0)) solved for z0 (eq. 51), R(0) by linear
