@@ -530,12 +530,8 @@ describe("ava.column progress and Ctrl-C", function()
   end)
 
   it("returns the partial run on Ctrl-C in the host, and the script goes on", function()
-    local host = os.getenv("AVASHEAR_HOST")
-    if not host then print("       (skipped: AVASHEAR_HOST not set)") return end
     -- the first progress call starts a shell that sends SIGINT to the host
-    local script = os.tmpname()
-    local f = io.open(script, "w")
-    f:write([[
+    local out, err, code, seconds = run_in_host([[
 local ava = require "avashear"
 local sent = false
 local run = ava.column{ slope = ava.slope{ angle = 18, height = 2.4 },
@@ -548,14 +544,11 @@ print(run.status, run.samples < 10001, run.samples > 0, run.time[run.samples] < 
 print(pcall(ava.solve, { slope = ava.slope{ angle = 18, height = 2.4 },
                          rheology = ava.newtonian{ viscosity = 200 } }))
 ]])
-    f:close()
-    local t0 = os.time()
-    local out, err, code = shell(("timeout 120 %q %q"):format(host, script))
-    os.remove(script)
+    if not out then print("       (skipped: AVASHEAR_HOST not set)") return end
     expect_equal(out, "interrupted\ttrue\ttrue\ttrue\nfalse\tinterrupted\n")
     expect_equal(err, "")
     expect_equal(code, 0)
-    expect_true(os.time() - t0 < 60, "stopped early")
+    expect_true(seconds < 60, "stopped early")
   end)
 end)
 

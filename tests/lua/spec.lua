@@ -70,6 +70,22 @@ function shell(cmd)
   return out, e, code
 end
 
+-- Runs a Lua script (text) through the host program $AVASHEAR_HOST under
+-- `timeout 120`: its stdout, stderr, exit code and the seconds it took;
+-- nil when AVASHEAR_HOST is not set (the caller skips).
+function run_in_host(code)
+  local host = os.getenv("AVASHEAR_HOST")
+  if not host then return nil end
+  local script = os.tmpname()
+  local f = io.open(script, "w")
+  f:write(code)
+  f:close()
+  local t0 = os.time()
+  local out, err, status = shell(("timeout 120 %q %q"):format(host, script))
+  os.remove(script)
+  return out, err, status, os.time() - t0
+end
+
 function error_of(f, ...)
   local ok, err = pcall(f, ...)
   if ok then fail("expected an error, got none") end

@@ -278,12 +278,8 @@ end)
 
 describe("Ctrl-C in a parallel sweep", function()
   it("stops it and keeps the finished rows in order (host program)", function()
-    local host = os.getenv("AVASHEAR_HOST")
-    if not host then print("       (skipped: AVASHEAR_HOST not set)") return end
     -- the first progress call starts a shell that sends SIGINT to the host
-    local script = os.tmpname()
-    local f = io.open(script, "w")
-    f:write([[
+    local out, err, code, seconds = run_in_host([[
 local ava = require "avashear"
 local s = ava.slope{ angle = 27, height = 2.4 }
 local sent = false
@@ -308,14 +304,11 @@ for k = 1, #rows do
 end
 print(ok, ava.sweep.last == rows)
 ]])
-    f:close()
-    local t0 = os.time()
-    local out, err, code = shell(("timeout 120 %q %q"):format(host, script))
-    os.remove(script)
+    if not out then print("       (skipped: AVASHEAR_HOST not set)") return end
     expect_equal(out, "true\ttrue\n")
     expect_equal(err, "")
     expect_equal(code, 0)
-    expect_true(os.time() - t0 < 60, "stopped early")
+    expect_true(seconds < 60, "stopped early")
   end)
 end)
 
