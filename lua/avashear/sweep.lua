@@ -85,7 +85,9 @@ local CHUNK = 256            -- grid points per thread in one batch
 local MAX_THREADS = 256      -- the engine's AVA_BATCH_MAX_THREADS
 
 local options = {
-  over = true,          -- { name = { values... }, ... }
+  over = true,          -- { name = { values... }, ... }: every combination
+  cases = true,         -- { name = { values... }, ... }: side by side
+  base = true,          -- the options of ava.solve, varied by `over` in C
   order = true,         -- parameter names, outermost loop first
   run = true,           -- function(values) -> profile | table | number
   problem = true,       -- function(values) -> options of ava.solve
@@ -93,6 +95,7 @@ local options = {
   on_error = true,      -- "raise" (default) | "record"
   on_interrupt = true,  -- "raise" (default) | "return"
   progress = true,      -- function(done, total, row) called after each run
+  results = true,       -- the scalar results a row holds (default: all)
   threads = true,       -- threads of the problem form: N, 0 or "all" (cores)
   title = true,         -- a line printed above the table
 }
@@ -110,9 +113,13 @@ end
 
 -- The grid point of row i (1-based), a { name = value } table.  The
 -- executors make each point when they reach it: a sweep keeps its rows,
--- not a second table per row.
-local function point_of(over, order, i)
+-- not a second table per row.  zip: the lists go side by side (cases).
+local function point_of(over, order, i, zip)
   local point, rest = {}, i - 1
+  if zip then
+    for _, name in ipairs(order) do point[name] = over[name][i] end
+    return point
+  end
   for k = #order, 1, -1 do            -- last name varies fastest
     local values = over[order[k]]
     point[order[k]] = values[rest % #values + 1]
@@ -121,16 +128,20 @@ local function point_of(over, order, i)
   return point
 end
 
-local function grid_size(over, order)
+local function grid_size(over, order, zip)
+  if zip then return #over[order[1]] end
   local total = 1
   for _, name in ipairs(order) do total = total * #over[name] end
   return total
 end
 
--- Returns the grid points in row order: a list of { name = value } tables.
-function sweep.points(over, order)
+-- Returns the grid points in row order: a list of { name = value } tables
+-- (zip: the points of cases, the lists side by side).
+function sweep.points(over, order, zip)
   local points = {}
-  for i = 1, grid_size(over, order) do points[i] = point_of(over, order, i) end
+  for i = 1, grid_size(over, order, zip) do
+    points[i] = point_of(over, order, i, zip)
+  end
   return points
 end
 
@@ -265,10 +276,10 @@ end
 
 -- The row of grid point `point` for what run returned.  A profile's row is
 -- made in C, sized at once: the parameters and the scalars in one call.
-local function make_row(point, result, message, keep_profile)
+local function make_row(point, result, message, keep_profile, results)
   local kind = type(result)
   if kind == "userdata" and core then
-    local row = core._profile_row(point, result, column_keys, column_codes)
+    local row = core._profile_row(point, result, results.keys, results.codes)
     if row then
       if keep_profile then row.profile = result end
       return row
@@ -284,9 +295,7 @@ local function make_row(point, result, message, keep_profile)
   elseif (kind == "userdata" or kind == "table")
          and field(result, "mean_velocity") ~= nil then
     -- A profile from ava.solve (userdata, or a table with a metatable).
-    for _, column in ipairs(compare.columns) do
-      row[column.key] = field(result, column.key)
-    end
+    for _, key in ipairs(results.keys) do row[key] = field(result, key) end
     if keep_profile then row.profile = result end
   else
     row.value = result
@@ -297,10 +306,10 @@ end
 -- The serial executor.  Any executor takes the same arguments and fills
 -- rows in grid order; it returns nil on success or the error that stopped
 -- it (with the rows so far already in place).
-local function run_serial(over, run, rows, opts)
+local function run_serial(over, run, rows, opts, results)
   local order, n = rows.order, rows.total
   for i = 1, n do
-    local point = point_of(over, order, i)
+    local point = point_of(over, order, i, rows.zip)
     local ok, result, message = pcall(run, copy(point))
     local row
     if not ok then
@@ -312,7 +321,8 @@ local function run_serial(over, run, rows, opts)
       row = copy(point)
       row.error = tostring(result)
     else
-      row = make_row(point, result, message, opts.keep_profiles ~= false)
+      row = make_row(point, result, message, opts.keep_profiles ~= false,
+                     results)
     end
     rows[i] = row
     if opts.progress then opts.progress(i, n, row) end
@@ -328,7 +338,7 @@ end
 -- one starts.  state.pending is the batch still solving, and state.place
 -- what writes its rows: if anything goes wrong in between, sweep.run
 -- writes them, so that the finished rows are kept.
-local function run_problems(over, problem, rows, opts, threads, state)
+local function run_problems(over, problem, rows, opts, threads, state, results)
   local keep, record = opts.keep_profiles ~= false, opts.on_error == "record"
   local order, n = rows.order, rows.total
   -- Batches start small (the first rows, and progress, come soon, also
@@ -341,10 +351,10 @@ local function run_problems(over, problem, rows, opts, threads, state)
     local j, message, kind
     if c.job then
       j, message, kind = core._batch_rows(c.job, c.batch, rows, c.first,
-                                          column_keys, record)
+                                          results.keys, record)
     else
       j, message, kind = core._solve_rows(c.items, c.batch, rows, c.first,
-                                          keep, column_keys, record)
+                                          keep, results.keys, record)
     end
     if opts.progress then
       for k = c.first, c.first + (j or #c.items + 1) - 2 do
@@ -354,7 +364,7 @@ local function run_problems(over, problem, rows, opts, threads, state)
     if j then
       if kind == "interrupted" then return message end
       return format("ava.sweep: solve failed at %s: %s",
-                    describe_point(point_of(over, order, c.first + j - 1), order),
+                    describe_point(point_of(over, order, c.first + j - 1, rows.zip), order),
                     message)
     end
     return nil
@@ -368,7 +378,7 @@ local function run_problems(over, problem, rows, opts, threads, state)
     local c, stop = { items = {}, batch = {}, first = first }, nil
     local items, batch, count = c.items, c.batch, 0
     for i = first, last do
-      local point = point_of(over, order, i)
+      local point = point_of(over, order, i, rows.zip)
       local row, item = point, false
       local ok, t, message = pcall(problem, copy(point))
       if ok and t ~= nil and type(t) ~= "table" then
@@ -443,6 +453,118 @@ local function run_problems(over, problem, rows, opts, threads, state)
   return nil
 end
 
+-- The base executor: one problem (the base), its options varied in C
+-- (core._plan): a batch of rows is one call that builds its problems
+-- (core._plan_start, which with threads > 1 starts solving them in the
+-- background) and one that solves or waits and writes the rows
+-- (core._plan_rows); no Lua runs per row.  With threads > 1 the next batch
+-- starts before the rows of this one are written.  state as in
+-- run_problems.
+local function run_base(over, base, rows, opts, threads, state, results)
+  local keep, record = opts.keep_profiles ~= false, opts.on_error == "record"
+  local order, n = rows.order, rows.total
+  local lists = {}
+  for k, name in ipairs(order) do lists[k] = over[name] end
+  local ok, plan, callback = pcall(core._plan, base, order, lists, rows.zip)
+  if not ok then
+    if is_interrupt(plan) then return plan end
+    plan = tostring(plan):gsub("^ava%.solve: ", "ava.sweep: base: ")
+    return plan
+  end
+  if callback and threads > 1 then
+    return format("ava.sweep: threads = %d: the %s of the base problem is a "
+                  .. "Lua function (%s), and Lua runs on one thread only; use "
+                  .. "threads = 1", threads, callback,
+                  callback == "rke" and "ava.rke.fn" or "ava.custom_rheology")
+  end
+  local chunk, most = 4 * threads, math.min(1024, CHUNK * threads)
+
+  local function place(c)
+    -- a window of one instruction after _plan_start may leave job unset
+    c.job = c.job or core._plan_start(plan, c.first, c.last, 1, keep)
+    local j, message, kind = core._plan_rows(c.job, rows, results.keys, record)
+    if opts.progress then
+      for k = c.first, c.first + (j or c.last - c.first + 2) - 2 do
+        opts.progress(k, n, rows[k])
+      end
+    end
+    if j then
+      if kind == "interrupted" then return message end
+      return format("ava.sweep: solve failed at %s: %s",
+                    describe_point(point_of(over, order, c.first + j - 1,
+                                            rows.zip), order), message)
+    end
+    return nil
+  end
+  -- Two batches can be unplaced: c and the one before it (c.before),
+  -- whose rows come first.  Placing a batch twice writes nothing.
+  local function place_chain(c)
+    if c.before then
+      local err = place(c.before)
+      c.before = nil
+      if err then return err end
+    end
+    return place(c)
+  end
+  state.place = place_chain
+
+  local first = 1
+  while first <= n do
+    local last = math.min(n, first + chunk - 1)
+    chunk = math.min(most, 2 * chunk)
+    local c = { first = first, last = last }
+    if threads > 1 then
+      -- c starts before the batch before it is placed: the threads solve
+      -- while this thread writes rows
+      c.before = state.pending
+      state.pending = c
+      c.job = core._plan_start(plan, first, last, threads, keep)
+      if c.before then
+        local err = place(c.before)
+        c.before = nil
+        if err then state.pending = nil return err end
+      end
+    else
+      c.job = core._plan_start(plan, first, last, 1, keep)
+      local err = place(c)
+      if err then return err end
+    end
+    first = last + 1
+  end
+  local pending = state.pending
+  if pending then
+    local err = place(pending)
+    state.pending = nil
+    return err
+  end
+  return nil
+end
+
+-- results: nil (every scalar result: compare.columns) or a list of their
+-- names; returns { keys = names, codes = their codes for the C module },
+-- or nil and the message.
+local default_results = { keys = column_keys, codes = column_codes }
+local function resolve_results(list)
+  if list == nil then return default_results end
+  if type(list) ~= "table" or #list == 0 then
+    return nil, format("'results' must be a non-empty list of result names (%s), got %s",
+         concat(column_keys, ", "), type(list) == "table" and "{}" or type(list))
+  end
+  local known, seen, keys = {}, {}, {}
+  for _, key in ipairs(column_keys) do known[key] = true end
+  for i, key in ipairs(list) do
+    if not known[key] then
+      return nil, format("results[%d] = %s is not a scalar result of a profile; these are: %s",
+           i, type(key) == "string" and ("'" .. key .. "'") or tostring(key),
+           concat(column_keys, ", "))
+    end
+    if seen[key] then return nil, format("results names '%s' twice", key) end
+    seen[key] = true
+    keys[i] = key
+  end
+  return { keys = keys, codes = core and core._profile_codes(keys) }
+end
+
 -- threads: nil (1), an integer in [0, MAX_THREADS] or "all" (0 and "all":
 -- one per core).  Returns the count, or nil and the message.
 local function resolve_threads(value)
@@ -481,16 +603,32 @@ function sweep.run(opts)
            concat(names, ", "))
     end
   end
-  local over, run, problem = opts.over, opts.run, opts.problem
+  local over, run, problem, base = opts.over, opts.run, opts.problem, opts.base
+  local zip = opts.cases ~= nil
+  if zip and over ~= nil then
+    fail("give 'over' (every combination of the values) or 'cases' (the "
+         .. "lists side by side, one row per index), not both")
+  end
+  local what = zip and "cases" or "over"
+  if zip then over = opts.cases end
   if type(over) ~= "table" or next(over) == nil then
-    fail("'over' must be a table { name = { values... } } with at least one "
-         .. "parameter")
+    fail("'%s' must be a table { name = { values... } } with at least one "
+         .. "parameter", what)
   end
-  if run ~= nil and problem ~= nil then
-    fail("give 'run' (any result) or 'problem' (the options of ava.solve), "
-         .. "not both")
+  local forms = (run ~= nil and 1 or 0) + (problem ~= nil and 1 or 0)
+                + (base ~= nil and 1 or 0)
+  if forms > 1 then
+    fail("give one of 'run' (any result), 'problem' (a function returning "
+         .. "the options of ava.solve) and 'base' (the options of ava.solve, "
+         .. "varied by the sweep)")
   end
-  if problem ~= nil then
+  if base ~= nil then
+    if type(base) ~= "table" then
+      fail("'base' must be the options of ava.solve (a table), got %s",
+           type(base))
+    end
+    if not core then fail("'base' needs the C module avashear.core") end
+  elseif problem ~= nil then
     if type(problem) ~= "function" then
       fail("'problem' must be a function(values) returning the options of "
            .. "ava.solve, got %s", type(problem))
@@ -504,7 +642,20 @@ function sweep.run(opts)
       fail("parameter names in 'over' must be strings, got %s", type(name))
     end
     if type(values) ~= "table" or #values == 0 then
-      fail("'over.%s' must be a non-empty list of values", name)
+      fail("'%s.%s' must be a non-empty list of values", what, name)
+    end
+  end
+  if zip then
+    local first_name, count
+    for name, values in pairs(over) do
+      if count and #values ~= count then
+        local a, b = first_name, name
+        if b < a then a, b = b, a end
+        fail("cases.%s has %d values and cases.%s has %d; the lists of cases "
+             .. "go side by side and must be of one length", a, #over[a], b,
+             #over[b])
+      end
+      first_name, count = first_name or name, count or #values
     end
   end
   local order = opts.order
@@ -517,7 +668,7 @@ function sweep.run(opts)
     local listed = {}
     for _, name in ipairs(order) do
       if over[name] == nil then
-        fail("'order' names '%s', which is not in 'over'", tostring(name))
+        fail("'order' names '%s', which is not in '%s'", tostring(name), what)
       end
       if listed[name] then fail("'order' names '%s' twice", name) end
       listed[name] = true
@@ -537,27 +688,35 @@ function sweep.run(opts)
   end
   local threads, why = resolve_threads(opts.threads)
   if not threads then fail("%s", why) end
+  local results
+  results, why = resolve_results(opts.results)
+  if not results then fail("%s", why) end
   if run ~= nil and threads > 1 then
-    fail("threads = %s needs 'problem' (a function(values) returning the "
-         .. "options of ava.solve) instead of 'run': run is Lua code, and Lua "
+    fail("threads = %s needs 'problem' or 'base' (the options of ava.solve) "
+         .. "instead of 'run': run is Lua code, and Lua "
          .. "runs on one thread only", tostring(opts.threads))
   end
 
   -- The values as they are now: run may change the lists it was given.
   local values = {}
   for name, list in pairs(over) do values[name] = table.move(list, 1, #list, 1, {}) end
-  local rows = setmetatable({ over = over, order = order,
-                              total = grid_size(values, order),
+  local rows = setmetatable({ over = over, order = order, zip = zip or nil,
+                              total = grid_size(values, order, zip),
                               title = opts.title }, Rows)
   -- The rows fill in place and are reachable from the start, and the whole
   -- run is protected: Ctrl-C can land between two runs, outside run's own
   -- pcall, and the finished rows must survive it.
   sweep.last = rows
   local protected, err
-  if problem ~= nil then
+  if problem ~= nil or base ~= nil then
     local state = {}
-    protected, err = pcall(run_problems, values, problem, rows, opts, threads,
-                           state)
+    if base ~= nil then
+      protected, err = pcall(run_base, values, base, rows, opts, threads, state,
+                             results)
+    else
+      protected, err = pcall(run_problems, values, problem, rows, opts,
+                             threads, state, results)
+    end
     if state.pending then
       -- Stopped while a batch was solving (Ctrl-C between two runs): wait
       -- for it and keep its finished rows.
@@ -568,7 +727,7 @@ function sweep.run(opts)
       pcall(state.place, pending)
     end
   else
-    protected, err = pcall(run_serial, values, run, rows, opts)
+    protected, err = pcall(run_serial, values, run, rows, opts, results)
   end
   if not protected and not is_interrupt(err) then error(err, 0) end
   if err ~= nil then

@@ -15,16 +15,24 @@ static const char *const l_policies[] = {"clip", "allow", "error", NULL};
 
 /* l_problem (l_util.h): a problem read from an option table. */
 
+static const l_field l_problem_fields[] = {
+    {"slope", offsetof(l_problem, obj[0]), 'u', L_SLOPE, 0},
+    {"rheology", offsetof(l_problem, obj[1]), 'u', L_RHEOLOGY, 0},
+    {"rke", offsetof(l_problem, obj[2]), 'u', L_RKE, 0},
+    {"slip", offsetof(l_problem, pb.slip), 'd', NULL, 0},
+    {"points", offsetof(l_problem, pb.points), 'z', NULL, 0},
+    {"tolerance", offsetof(l_problem, pb.tolerance), 'd', NULL, 0},
+};
+
+int l_solve_vary(const l_field **list)
+{
+    *list = l_problem_fields + 3;
+    return 3;
+}
+
 void l_problem_read(lua_State *L, int t, const char *name, l_problem *lp)
 {
-    static const l_field fields[] = {
-        {"slope", offsetof(l_problem, obj[0]), 'u', L_SLOPE},
-        {"rheology", offsetof(l_problem, obj[1]), 'u', L_RHEOLOGY},
-        {"rke", offsetof(l_problem, obj[2]), 'u', L_RKE},
-        {"slip", offsetof(l_problem, pb.slip), 'd', NULL},
-        {"points", offsetof(l_problem, pb.points), 'z', NULL},
-        {"tolerance", offsetof(l_problem, pb.tolerance), 'd', NULL},
-    };
+    const l_field *fields = l_problem_fields;
     int top, k;
     unsigned given;
 

@@ -6,14 +6,19 @@
 
 #include "l_util.h"
 
-#define L_NF(name) {#name, offsetof(ava_norem_params, name), 'd', NULL}
-static const l_field l_norem_options_list[] = {
-    L_NF(cohesion), L_NF(friction), L_NF(friction_exponent), L_NF(viscosity),
-    L_NF(exponent), L_NF(production_decay), L_NF(alpha), L_NF(beta),
-};
+/* q is given directly or through alpha and beta: giving one way unsets the
+ * other (clears, for ava.sweep's base form; l_norem_new does it here). */
 enum { L_GIVEN_Q = 1 << 5, L_GIVEN_ALPHA = 1 << 6, L_GIVEN_BETA = 1 << 7 };
+#define L_NF(name, clears) \
+    {#name, offsetof(ava_norem_params, name), 'd', NULL, clears}
+static const l_field l_norem_options_list[] = {
+    L_NF(cohesion, 0), L_NF(friction, 0), L_NF(friction_exponent, 0),
+    L_NF(viscosity, 0), L_NF(exponent, 0),
+    L_NF(production_decay, L_GIVEN_ALPHA | L_GIVEN_BETA),
+    L_NF(alpha, L_GIVEN_Q), L_NF(beta, L_GIVEN_Q),
+};
 
-#define L_MF(name) {#name, offsetof(ava_mu_i_params, name), 'd', NULL}
+#define L_MF(name) {#name, offsetof(ava_mu_i_params, name), 'd', NULL, 0}
 static const l_field l_mu_i_options_list[] = {
     L_MF(mu_s), L_MF(mu_2), L_MF(i0), L_MF(grain_diameter),
     L_MF(particle_density),
@@ -143,6 +148,20 @@ static int l_rheology_mu_i(lua_State *L)
     o->r.type = &ava_mu_i_type;
     o->r.params = &o->u.mu_i;
     return l_rheology_finish(L, o, "ava.mu_i");
+}
+
+int l_rheology_vary(const l_rheology *o, const l_field **list)
+{
+    if (o->r.type == &ava_norem_type) {
+        *list = l_norem_options_list;
+        return 8;
+    }
+    if (o->r.type == &ava_mu_i_type) {
+        *list = l_mu_i_options_list;
+        return 5;
+    }
+    *list = NULL;
+    return 0;
 }
 
 /* ---- a law written in Lua ---------------------------------------------- */

@@ -139,6 +139,58 @@ static void l_diffusive_options(lua_State *L, const l_object *obj)
     l_diffusive_fields(L, &L_RKE_OF(obj)->u.diffusive);
 }
 
+/* The numeric options of each kind, as its constructor reads them (and
+ * ava.sweep's base form varies them).  base and mean of the exponential
+ * exclude each other: giving one unsets the other. */
+#define L_RF(type, name, kind, clears) \
+    {#name, offsetof(type, name), kind, NULL, clears}
+static const l_field l_constant_list[] = {
+    L_RF(ava_rke_constant_params, value, 'd', 0),
+};
+static const l_field l_exponential_list[] = {
+    L_RF(ava_rke_exponential_params, base, 'd', 1u << 1),
+    L_RF(ava_rke_exponential_params, mean, 'd', 1u << 0),
+    L_RF(ava_rke_exponential_params, depth, 'd', 0),
+};
+static const l_field l_linear_list[] = {
+    L_RF(ava_rke_linear_params, base, 'd', 0),
+    L_RF(ava_rke_linear_params, top, 'd', 0),
+};
+static const l_field l_balance_list[] = {
+    L_RF(ava_rke_balance_params, alpha, 'd', 0),
+    L_RF(ava_rke_balance_params, beta, 'd', 0),
+};
+static const l_field l_diffusive_list[] = {
+    L_RF(ava_rke_diffusive_params, alpha, 'd', 0),
+    L_RF(ava_rke_diffusive_params, beta, 'd', 0),
+    L_RF(ava_rke_diffusive_params, diffusivity, 'd', 0),
+    L_RF(ava_rke_diffusive_params, cells, 'z', 0),
+};
+
+int l_rke_vary(const l_rke *o, const l_field **list)
+{
+    static const struct {
+        const ava_rke_type *type;
+        const l_field *list;
+        int n;
+    } kinds[] = {
+        {&ava_rke_constant_type, l_constant_list, 1},
+        {&ava_rke_exponential_type, l_exponential_list, 3},
+        {&ava_rke_linear_type, l_linear_list, 2},
+        {&ava_rke_balance_type, l_balance_list, 2},
+        {&ava_rke_diffusive_type, l_diffusive_list, 4},
+    };
+    size_t i;
+
+    for (i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
+        if (o->rke.type == kinds[i].type) {
+            *list = kinds[i].list;
+            return kinds[i].n;
+        }
+    *list = NULL;
+    return 0;
+}
+
 /* ---- prescribed R(z) ------------------------------------------------------ */
 
 /* ava.rke.none() */
@@ -158,12 +210,8 @@ static int l_rke_constant(lua_State *L)
     ava_rke_constant_params p = {NAN};
     l_rke *o;
 
-    static const l_field fields[] = {
-        {"value", offsetof(ava_rke_constant_params, value), 'd', NULL},
-    };
-
     l_positional(L, 1, "value");
-    l_readopts(L, 1, "rke.constant", fields, 1, &p);
+    l_readopts(L, 1, "rke.constant", l_constant_list, 1, &p);
     o = l_rke_alloc(L, "rke.constant", 0, l_constant_options);
     o->u.constant = p;
     o->rke.type = &ava_rke_constant_type;
@@ -173,15 +221,10 @@ static int l_rke_constant(lua_State *L)
 /* ava.rke.exponential{base = R0 | mean = R_m, depth = z0} */
 static int l_rke_exponential(lua_State *L)
 {
-    static const l_field fields[] = {
-        {"base", offsetof(ava_rke_exponential_params, base), 'd', NULL},
-        {"mean", offsetof(ava_rke_exponential_params, mean), 'd', NULL},
-        {"depth", offsetof(ava_rke_exponential_params, depth), 'd', NULL},
-    };
     ava_rke_exponential_params p = ava_rke_exponential_defaults();
     l_rke *o;
 
-    l_readopts(L, 1, "rke.exponential", fields, 3, &p);
+    l_readopts(L, 1, "rke.exponential", l_exponential_list, 3, &p);
     o = l_rke_alloc(L, "rke.exponential", 0, l_exponential_options);
     o->u.exponential = p;
     o->rke.type = &ava_rke_exponential_type;
@@ -191,14 +234,10 @@ static int l_rke_exponential(lua_State *L)
 /* ava.rke.linear{base = R(0), top = R(h)} */
 static int l_rke_linear(lua_State *L)
 {
-    static const l_field fields[] = {
-        {"base", offsetof(ava_rke_linear_params, base), 'd', NULL},
-        {"top", offsetof(ava_rke_linear_params, top), 'd', NULL},
-    };
     ava_rke_linear_params p = {NAN, NAN};
     l_rke *o;
 
-    l_readopts(L, 1, "rke.linear", fields, 2, &p);
+    l_readopts(L, 1, "rke.linear", l_linear_list, 2, &p);
     o = l_rke_alloc(L, "rke.linear", 0, l_linear_options);
     o->u.linear = p;
     o->rke.type = &ava_rke_linear_type;
@@ -288,14 +327,10 @@ static int l_rke_fn(lua_State *L)
 /* ava.rke.balance{alpha =, beta =} */
 static int l_rke_balance(lua_State *L)
 {
-    static const l_field fields[] = {
-        {"alpha", offsetof(ava_rke_balance_params, alpha), 'd', NULL},
-        {"beta", offsetof(ava_rke_balance_params, beta), 'd', NULL},
-    };
     ava_rke_balance_params p = {NAN, NAN};
     l_rke *o;
 
-    l_readopts(L, 1, "rke.balance", fields, 2, &p);
+    l_readopts(L, 1, "rke.balance", l_balance_list, 2, &p);
     o = l_rke_alloc(L, "rke.balance", 0, l_balance_options);
     o->u.balance = p;
     o->rke.type = &ava_rke_balance_type;
@@ -322,16 +357,10 @@ static void l_readbc(lua_State *L, int t, const char *key, ava_bc *bc)
 /* ava.rke.diffusive{alpha =, beta =, diffusivity =, base =, top =, cells =} */
 static int l_rke_diffusive(lua_State *L)
 {
-    static const l_field fields[] = {
-        {"alpha", offsetof(ava_rke_diffusive_params, alpha), 'd', NULL},
-        {"beta", offsetof(ava_rke_diffusive_params, beta), 'd', NULL},
-        {"diffusivity", offsetof(ava_rke_diffusive_params, diffusivity), 'd', NULL},
-        {"cells", offsetof(ava_rke_diffusive_params, cells), 'z', NULL},
-    };
     ava_rke_diffusive_params p = ava_rke_diffusive_defaults();
     l_rke *o;
 
-    l_readopts(L, 1, "rke.diffusive", fields, 4, &p);
+    l_readopts(L, 1, "rke.diffusive", l_diffusive_list, 4, &p);
     l_readbc(L, 1, "base", &p.base);
     l_readbc(L, 1, "top", &p.top);
     o = l_rke_alloc(L, "rke.diffusive", 0, l_diffusive_options);

@@ -28,19 +28,26 @@ void l_slope_push(lua_State *L, const ava_slope *s)
     l_setmetatable(L, L_SLOPE);
 }
 
+static const l_field l_slope_list[] = {
+    {"angle", offsetof(ava_slope, angle), 'd', NULL, 0},
+    {"height", offsetof(ava_slope, height), 'd', NULL, 0},
+    {"density", offsetof(ava_slope, density), 'd', NULL, 0},
+    {"gravity", offsetof(ava_slope, gravity), 'd', NULL, 0},
+};
+
+int l_slope_vary(const l_field **list)
+{
+    *list = l_slope_list;
+    return 4;
+}
+
 /* ava.slope{angle =, height =, density =, gravity =} */
 int l_slope_new(lua_State *L)
 {
-    static const l_field fields[] = {
-        {"angle", offsetof(ava_slope, angle), 'd', NULL},
-        {"height", offsetof(ava_slope, height), 'd', NULL},
-        {"density", offsetof(ava_slope, density), 'd', NULL},
-        {"gravity", offsetof(ava_slope, gravity), 'd', NULL},
-    };
     ava_slope s = ava_slope_defaults();
     ava_error err;
 
-    l_readopts(L, 1, "slope", fields, 4, &s);
+    l_readopts(L, 1, "slope", l_slope_list, 4, &s);
     if (ava_slope_check(&s, &err) != AVA_OK)
         return l_failure(L, "ava.slope", "slope", &err, NULL);
     l_slope_push(L, &s);

@@ -60,32 +60,36 @@ typedef struct l_slope {
     ava_slope s;
 } l_slope;
 
+typedef union l_rheology_params {
+    ava_norem_params norem;
+    ava_mu_i_params mu_i;
+    ava_custom_params custom;
+} l_rheology_params;
+
 typedef struct l_rheology {
     const char *kind;
     l_fields_fn fields;
     ava_rheology r;           /* r.params points into u */
     l_callback cb;            /* custom_rheology only */
-    union {
-        ava_norem_params norem;
-        ava_mu_i_params mu_i;
-        ava_custom_params custom;
-    } u;
+    l_rheology_params u;
 } l_rheology;
+
+typedef union l_rke_params {
+    ava_rke_constant_params constant;
+    ava_rke_exponential_params exponential;
+    ava_rke_linear_params linear;
+    ava_rke_table_params table;
+    ava_rke_callback_params callback;
+    ava_rke_balance_params balance;
+    ava_rke_diffusive_params diffusive;
+} l_rke_params;
 
 typedef struct l_rke {
     const char *kind;
     l_fields_fn fields;
     ava_rke rke;              /* rke.params points into u */
     l_callback cb;            /* rke.fn only */
-    union {
-        ava_rke_constant_params constant;
-        ava_rke_exponential_params exponential;
-        ava_rke_linear_params linear;
-        ava_rke_table_params table;
-        ava_rke_callback_params callback;
-        ava_rke_balance_params balance;
-        ava_rke_diffusive_params diffusive;
-    } u;
+    l_rke_params u;
     double data[];            /* rke.table: z then value, owned here */
 } l_rke;
 
@@ -202,6 +206,10 @@ typedef struct l_field {
     size_t offset;
     char kind;
     const char *tname;        /* 'u' only */
+    unsigned clears;          /* the fields (bits 1 << k, by index in the
+                                 list) that giving this one unsets: what
+                                 the constructor does, for ava.sweep's
+                                 base form, which varies one option */
 } l_field;
 
 /* l_checkopts, storing the given options of fields (at most 32; one list
@@ -209,6 +217,17 @@ typedef struct l_field {
  * Returns the bits (1 << k) of the fields given. */
 unsigned l_readopts(lua_State *L, int arg, const char *name,
                     const l_field *fields, int nfields, void *base);
+
+/* The options of an object that ava.sweep's base form can vary: the list
+ * its constructor reads (numbers and counts, offsets into the object's
+ * struct: l_slope.s, l_rheology.u, l_rke.u); 0 for a kind with none (a
+ * law or R(z) written in Lua, a table). */
+int l_slope_vary(const l_field **list);
+/* The numeric options of ava.solve (slip, points, tolerance); their
+ * offsets are into l_problem. */
+int l_solve_vary(const l_field **list);
+int l_rheology_vary(const l_rheology *o, const l_field **list);
+int l_rke_vary(const l_rke *o, const l_field **list);
 
 /* Replaces a non-table, non-nil argument at arg by the table {[key] = arg},
  * for the constructors that also take their one option positionally. */

@@ -328,6 +328,11 @@ def section_profiles(a, work, sets, refs, log):
     M_.append(Method("threads", "(b) Lua: ava.sweep, problem =, threads = %d (wall time)" % a.threads,
                      [host, lua, "threads", sets_csv, o("threads"), str(a.threads)], len(sets),
                      out=o("threads"), kit=True, clock="wall"))
+    M_.append(Method("base", "(b) Lua: ava.sweep, base = the options of ava.solve, cases = the sets (varied in C)",
+                     [host, lua, "base", sets_csv, o("base")], len(sets), out=o("base"), kit=True))
+    M_.append(Method("base_threads", "(b) Lua: ava.sweep, base =, cases =, threads = %d (wall time)" % a.threads,
+                     [host, lua, "base_threads", sets_csv, o("base_threads"), str(a.threads)], len(sets),
+                     out=o("base_threads"), kit=True, clock="wall"))
     M_.append(Method("construct", "(b) Lua, diagnostic: building slope, law and R only, no solve",
                      [host, lua, "construct", sets_csv, o("construct")], len(sets)))
     M_.append(Method("prebuilt", "(b) Lua, diagnostic: ava.solve alone on prebuilt objects",
@@ -403,6 +408,14 @@ def section_profiles(a, work, sets, refs, log):
                  "%.2f at the end); the CPU time of all threads was %.2f times the wall time in the "
                  "last round." % (a.threads, median(sp), fmt_pct(spread(sp)), os.cpu_count() or 0,
                                   os.getloadavg()[0], by["threads"].info["seconds"] / by["threads"].info["wall"]))
+    if "base_threads" in by and by["base_threads"].seconds and "base" in by and by["base"].walls:
+        sp = [p / t for p, t in zip(by["base"].walls, by["base_threads"].seconds)]
+        by["base_threads"].speedup = sp
+        text += ("\n\nParallel base sweep: threads = %d against threads = 1 (both the base form, wall "
+                 "time of the same round): speedup %.2fx (spread %s); the CPU time of all threads was "
+                 "%.2f times the wall time in the last round." %
+                 (a.threads, median(sp), fmt_pct(spread(sp)),
+                  by["base_threads"].info["seconds"] / by["base_threads"].info["wall"]))
     api_info = api.info
     notes = ("Kit work per point (evaluations of the law, accepted panels per output interval): "
              + "; ".join("tolerance %g: %.2f, %.2f" % (by[k].info["tolerance"], by[k].info["evaluations_per_point"],
@@ -572,7 +585,7 @@ def main():
     ap.add_argument("--scaling-time", type=float, default=0.5)
     ap.add_argument("--only", default="profiles,fit,column,scaling")
     ap.add_argument("--methods", help="profiles: only these rows (comma-separated keys: api, api10, api6, "
-                    "lua, sweep, problem, threads, construct, prebuilt, numpy, numpy_fine, numpy_batch, quad, "
+                    "lua, sweep, problem, threads, base, base_threads, construct, prebuilt, numpy, numpy_fine, numpy_batch, quad, "
                     "ivp, trap, lobatto2, lobatto; api is always run)")
     ap.add_argument("--threads", type=int, default=2, help="threads of the parallel sweep row (default 2)")
     ap.add_argument("--markdown", help="also write the report to this file")
@@ -630,6 +643,7 @@ def main():
             return median(r), spread(r)
         for k, name, want in (("sweep", "ava.sweep (run = ava.solve) reaches >= 80% of the C API's throughput", 0.8),
                               ("problem", "ava.sweep (problem =) reaches >= 80% of the C API's throughput", 0.8),
+                              ("base", "ava.sweep (base =, varied in C) reaches >= 80% of the C API's throughput", 0.8),
                               ("lua", "a Lua loop of ava.solve reaches >= 80% of the C API's throughput", 0.8)):
             if k in by and by[k].seconds:
                 r, s = ratio(k, True)
@@ -637,6 +651,10 @@ def main():
         if "threads" in by and getattr(by["threads"], "speedup", None):
             sp = by["threads"].speedup
             targets.append(("parallel sweep, threads = %d: speedup against threads = 1 (no target)" % a.threads,
+                            "%.2fx (spread %s)" % (median(sp), fmt_pct(spread(sp))), True))
+        if "base_threads" in by and getattr(by["base_threads"], "speedup", None):
+            sp = by["base_threads"].speedup
+            targets.append(("parallel base sweep, threads = %d: speedup against threads = 1 (no target)" % a.threads,
                             "%.2fx (spread %s)" % (median(sp), fmt_pct(spread(sp))), True))
         for k, name in (("trap", "C API within 3x of the minimal loop (trapezoid, the literal limit)"),
                         ("lobatto2", "C API within 3x of the minimal loop (paired Lobatto: the kit's rule and accuracy)")):

@@ -11,6 +11,10 @@
 --   problem    ava.sweep's problem form: problem = function(v) returns the
 --              options of ava.solve, the sweep solves them (threads = 1)
 --   threads    the problem form with threads = THREADS (default 2)
+--   base       ava.sweep's base form: one ava.solve option table, the six
+--              parameters varied side by side in C (cases = { angle =
+--              {...}, ... }), keep_profiles = false
+--   base_threads  the base form with threads = THREADS
 --   construct  the loop without ava.solve: what building the three objects
 --              from option tables costs (a diagnostic of the binding)
 --   prebuilt   the objects of every set built first (not timed), then the
@@ -103,6 +107,27 @@ elseif mode == "problem" or mode == "threads" then
     }
     for k, row in ipairs(rows) do um[first + k - 1] = row.mean_velocity end
   end
+elseif mode == "base" or mode == "base_threads" then
+  local nthreads = mode == "base_threads" and threads or 1
+  local base = {
+    slope = ava.slope{ angle = 30, height = 1, density = 350, gravity = 9.81 },
+    rheology = ava.buser_bartelt{ friction = 0.3, production_decay = 1 },
+    rke = ava.rke.exponential{ mean = 100, depth = 0.1 },
+  }
+  local keys = { angle = "angle", height = "height", friction = "friction",
+                 production_decay = "production_decay", mean = "mean_rke",
+                 depth = "depth" }
+  run = function(first, last)
+    local cases = {}
+    for name, key in pairs(keys) do
+      local list = {}
+      for i = first, last do list[#list + 1] = sets[i][key] end
+      cases[name] = list
+    end
+    local rows = ava.sweep{ base = base, cases = cases,
+                            keep_profiles = false, threads = nthreads }
+    for k, row in ipairs(rows) do um[first + k - 1] = row.mean_velocity end
+  end
 elseif mode == "prebuilt" then
   local built = {}
   for i = 1, n do built[i] = { construct_one(sets[i]) } end
@@ -131,4 +156,4 @@ for i = 1, n do f:write(string.format("%.17g\n", um[i])) end
 f:close()
 print(string.format('{"mode": "lua", "lua_mode": "%s", "sets": %d, "seconds": %.9g, '
                     .. '"wall": %.9g, "threads": %d, "lua": "%s"}',
-                    mode, n, t, w, mode == "threads" and threads or 1, _VERSION))
+                    mode, n, t, w, (mode == "threads" or mode == "base_threads") and threads or 1, _VERSION))

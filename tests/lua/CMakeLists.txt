@@ -21,7 +21,7 @@ endforeach()
 
 # ava.column and ava.sweep: the specs also run the host program to
 # interrupt a run by Ctrl-C.
-foreach(spec column sweep)
+foreach(spec column sweep sweep_base)
   ava_lua_spec(${spec})
   set_tests_properties(lua_${spec} PROPERTIES TIMEOUT 300)
   if(TARGET avashear_cli)

@@ -262,13 +262,13 @@ describe("threads", function()
     end
     expect_equal(error_of(ava.sweep, { over = { x = { 1 } }, threads = 2,
                                        run = function() return 1 end }),
-                 "ava.sweep: threads = 2 needs 'problem' (a function(values) returning the "
-                 .. "options of ava.solve) instead of 'run': run is Lua code, and Lua runs on "
-                 .. "one thread only")
+                 "ava.sweep: threads = 2 needs 'problem' or 'base' (the options of ava.solve) "
+                 .. "instead of 'run': run is Lua code, and Lua runs on one thread only")
     expect_equal(error_of(ava.sweep, { over = { x = { 1 } }, problem = problem,
                                        run = function() return 1 end }),
-                 "ava.sweep: give 'run' (any result) or 'problem' (the options of ava.solve), "
-                 .. "not both")
+                 "ava.sweep: give one of 'run' (any result), 'problem' (a function returning "
+                 .. "the options of ava.solve) and 'base' (the options of ava.solve, varied by "
+                 .. "the sweep)")
     -- 0 and "all" are every core; 2.0 is 2
     local rows = ava.sweep { over = { friction = { 0.2 }, depth = { 0.1 }, mean = { 300 } },
                              problem = problem, threads = 2.0 }
