@@ -72,6 +72,25 @@ int ava_batch_start(ava_batch **batch, const ava_problem *problems,
                     ava_profile *const *out, ava_profile *scalars, int *status,
                     ava_error *errs, size_t count, int threads);
 int ava_batch_wait(ava_batch *batch);   /* NULL is allowed */
+/* ava_batch_start for the scalars only, in work profiles the caller owns
+ * (a host that counts its memory, e.g. a sandbox's allocator, gives them):
+ * work[t] serves thread t, t < ava_batch_shares(count, threads), and must
+ * have a capacity of at least ava_batch_share_points(problems, count,
+ * threads, t).  Nothing is allocated but the batch's bookkeeping; the
+ * work profiles may not be used or freed until ava_batch_wait returns.
+ * AVA_EINVAL if a work profile is missing or too small. */
+int ava_batch_start_work(ava_batch **batch, const ava_problem *problems,
+                         ava_profile *scalars, ava_profile *const *work,
+                         int *status, ava_error *errs, size_t count,
+                         int threads);
+/* The threads a batch of count problems runs on for `threads` (thread t
+ * solves problems t, t + T, t + 2T, ...): ava_batch_threads(threads) but
+ * at most count; -1 for threads < 0. */
+int ava_batch_shares(size_t count, int threads);
+/* The largest points (at least 2) among thread t's problems: the capacity
+ * its work profile needs; 0 if t is not one of the threads. */
+size_t ava_batch_share_points(const ava_problem *problems, size_t count,
+                              int threads, int t);
 
 /* The threads ava_solve_many would use for `threads` (before the limit by
  * count): threads itself if > 0, for 0 the online processors

@@ -24,6 +24,7 @@ typedef struct share {
 
 struct ava_batch {
     size_t threads;
+    int own_work;             /* the work profiles are the batch's own */
     share w[AVA_BATCH_MAX_THREADS];
     pthread_t tid[AVA_BATCH_MAX_THREADS];
     int started[AVA_BATCH_MAX_THREADS];
@@ -70,36 +71,62 @@ int ava_batch_threads(int threads)
     return n > AVA_BATCH_MAX_THREADS ? AVA_BATCH_MAX_THREADS : (int)n;
 }
 
-/* Frees the batch's work profiles and the batch. */
+int ava_batch_shares(size_t count, int threads)
+{
+    int T = ava_batch_threads(threads);
+
+    if (T < 0) return -1;
+    return (size_t)T > count ? (int)count : T;
+}
+
+size_t ava_batch_share_points(const ava_problem *problems, size_t count,
+                              int threads, int t)
+{
+    int T = ava_batch_shares(count, threads);
+    size_t capacity = 2;
+
+    if (!problems || t < 0 || t >= T) return 0;
+    for (size_t i = (size_t)t; i < count; i += (size_t)T)
+        if (problems[i].points > capacity) capacity = problems[i].points;
+    return capacity;
+}
+
+/* Frees the batch's own work profiles and the batch. */
 static void batch_free(ava_batch *b)
 {
-    for (size_t t = 0; t < b->threads; t++) ava_profile_free(b->w[t].work);
+    if (b->own_work)
+        for (size_t t = 0; t < b->threads; t++) ava_profile_free(b->w[t].work);
     free(b);
 }
 
 /* Divides the problems into shares; with out NULL, one work profile per
- * share of the largest capacity its problems need. */
+ * share of the largest capacity its problems need: work[t] if work is
+ * given, otherwise allocated here. */
 static int batch_new(ava_batch **batch, const ava_problem *problems,
-                     ava_profile *const *out, ava_profile *scalars, int *status,
-                     ava_error *errs, size_t count, int threads)
+                     ava_profile *const *out, ava_profile *scalars,
+                     ava_profile *const *work, int *status, ava_error *errs,
+                     size_t count, int threads)
 {
     ava_batch *b;
-    size_t T;
 
     *batch = NULL;
     if (threads < 0 || (count > 0 && (!problems || !status || (!out && !scalars))))
         return AVA_EINVAL;
     if (!(b = calloc(1, sizeof *b))) return AVA_ENOMEM;
-    T = (size_t)ava_batch_threads(threads);
-    b->threads = T > count ? count : T;
+    b->threads = (size_t)ava_batch_shares(count, threads);
+    b->own_work = !out && !work;
     for (size_t t = 0; t < b->threads; t++) {
         b->w[t] = (share){ problems, out, out ? NULL : scalars, NULL, status, errs,
                            count, t, b->threads };
         if (!out) {
-            size_t capacity = 2;
-            for (size_t i = t; i < count; i += b->threads)
-                if (problems[i].points > capacity) capacity = problems[i].points;
-            if (!(b->w[t].work = ava_profile_alloc(capacity))) {
+            size_t capacity = ava_batch_share_points(problems, count, threads, (int)t);
+            if (work) {
+                if (!work[t] || work[t]->capacity < capacity) {
+                    free(b);
+                    return AVA_EINVAL;
+                }
+                b->w[t].work = work[t];
+            } else if (!(b->w[t].work = ava_profile_alloc(capacity))) {
                 batch_free(b);
                 return AVA_ENOMEM;
             }
@@ -138,8 +165,23 @@ int ava_batch_start(ava_batch **batch, const ava_problem *problems,
                     ava_profile *const *out, ava_profile *scalars, int *status,
                     ava_error *errs, size_t count, int threads)
 {
-    int st = batch_new(batch, problems, out, scalars, status, errs, count, threads);
+    int st = batch_new(batch, problems, out, scalars, NULL, status, errs, count, threads);
 
+    if (st == AVA_OK) batch_launch(*batch, 0);
+    return st;
+}
+
+int ava_batch_start_work(ava_batch **batch, const ava_problem *problems,
+                         ava_profile *scalars, ava_profile *const *work,
+                         int *status, ava_error *errs, size_t count, int threads)
+{
+    int st;
+
+    if (count > 0 && (!scalars || !work)) {
+        *batch = NULL;
+        return AVA_EINVAL;
+    }
+    st = batch_new(batch, problems, NULL, scalars, work, status, errs, count, threads);
     if (st == AVA_OK) batch_launch(*batch, 0);
     return st;
 }
@@ -165,7 +207,7 @@ static int batch_run(const ava_problem *problems, ava_profile *const *out,
                      size_t count, int threads)
 {
     ava_batch *b;
-    int st = batch_new(&b, problems, out, scalars, status, errs, count, threads);
+    int st = batch_new(&b, problems, out, scalars, NULL, status, errs, count, threads);
 
     if (st != AVA_OK) return st;
     batch_launch(b, 1);

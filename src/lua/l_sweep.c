@@ -174,6 +174,34 @@ static size_t l_scratch_bytes(lua_State *L, size_t points)
     return sizeof(ava_profile) + (l_profile_bytes(capacity) + 7) / 8 * 8;
 }
 
+/* The work profiles of the threads of a batch of the problems pbs[0 .. n)
+ * on `threads` threads that keeps only the scalars, in one userdata
+ * pushed (so that the collector and a sandbox's cap count them); returns
+ * the array of their pointers, in it, for ava_batch_start_work. */
+static ava_profile **l_work_profiles(lua_State *L, const ava_problem *pbs,
+                                     size_t n, int threads)
+{
+    int T = ava_batch_shares(n, threads), t;
+    size_t head = ((size_t)(T > 0 ? T : 1) * sizeof(ava_profile *) + 7) / 8 * 8;
+    size_t bytes = head;
+    ava_profile **work;
+    char *mem;
+
+    for (t = 0; t < T; t++)
+        bytes += l_scratch_bytes(L, ava_batch_share_points(pbs, n, threads, t));
+    mem = lua_newuserdatauv(L, bytes, 0);
+    work = (ava_profile **)(void *)mem;
+    for (t = 0, bytes = head; t < T; t++) {
+        size_t capacity = ava_batch_share_points(pbs, n, threads, t);
+        ava_profile *p = (ava_profile *)(void *)(mem + bytes);
+
+        l_profile_place(p, p + 1, capacity);
+        work[t] = p;
+        bytes += l_scratch_bytes(L, capacity);
+    }
+    return work;
+}
+
 /* The scratch profile of the serial batches is kept between calls (in the
  * registry under this key's address) up to this size; a call takes it out
  * while it works, so that a batch inside a callback gets its own. */
@@ -368,10 +396,19 @@ static int l_batch_start(lua_State *L)
         }
         lua_pop(L, 1);
     }
+    if (keep)
+        st = ava_batch_start(&job->batch, job->pbs, job->outs, job->scalars,
+                             job->status, NULL, (size_t)n, (int)threads);
+    else {
+        /* the threads' work profiles in the Lua heap, anchored by the job */
+        ava_profile **work = l_work_profiles(L, job->pbs, (size_t)n,
+                                             (int)threads);
+
+        lua_replace(L, -2);
+        st = ava_batch_start_work(&job->batch, job->pbs, job->scalars, work,
+                                  job->status, NULL, (size_t)n, (int)threads);
+    }
     lua_setiuservalue(L, 4, L_JOB_PROFILES);
-    st = ava_batch_start(&job->batch, job->pbs, keep ? job->outs : NULL,
-                         job->scalars, job->status, NULL, (size_t)n,
-                         (int)threads);
     if (st == AVA_ENOMEM)
         return luaL_error(L, "ava.solve: not enough memory for %I points",
                           (lua_Integer)most);
@@ -942,11 +979,21 @@ static int l_plan_start(lua_State *L)
         } else
             job->outs[j] = &job->scalars[j];
     }
+    if (threads > 1 && !keep) {
+        /* the threads' work profiles in the Lua heap, anchored by the job */
+        ava_profile **work = l_work_profiles(L, job->pbs, (size_t)m,
+                                             (int)threads);
+
+        lua_replace(L, -2);
+        st = ava_batch_start_work(&job->batch, job->pbs, job->scalars, work,
+                                  job->status, NULL, (size_t)m, (int)threads);
+    } else if (threads > 1)
+        st = ava_batch_start(&job->batch, job->pbs, job->outs, job->scalars,
+                             job->status, NULL, (size_t)m, (int)threads);
+    else
+        st = AVA_OK;
     lua_setiuservalue(L, 6, L_PJOB_PROFILES);
     if (threads > 1) {
-        st = ava_batch_start(&job->batch, job->pbs, keep ? job->outs : NULL,
-                             job->scalars, job->status, NULL, (size_t)m,
-                             (int)threads);
         if (st == AVA_ENOMEM)
             return luaL_error(L, "ava.solve: not enough memory for %I points",
                               (lua_Integer)most);

@@ -1,5 +1,6 @@
 /* test_batch.c: ava_solve_many, ava_solve_many_scalars and the background
- * ava_batch_start/ava_batch_wait against ava_solve in a loop, bit for bit,
+ * ava_batch_start/ava_batch_wait (and ava_batch_start_work, in the caller's
+ * work profiles) against ava_solve in a loop, bit for bit,
  * on 1, 2, 4, 7 and "all" threads:
  * profiles (or their scalars), statuses and messages in their slots,
  * failures included; argument checks and the interrupt flag. */
@@ -262,6 +263,49 @@ int main(void)
         CHECK(c == NULL);
         CHECK_STATUS(ava_batch_wait(NULL), AVA_OK, NULL);
         ava_profile_free(mine);
+    }
+
+    /* the caller's work profiles: the same scalars; one too small refused */
+    {
+        ava_batch *c = NULL;
+        ava_profile *work[3] = {NULL, NULL, NULL};
+        int t, T = ava_batch_shares((size_t)n, 3), bad = 0;
+        size_t most = 0;
+
+        CHECK_INT(T, 3);
+        CHECK_INT(ava_batch_shares(2, 3), 2);
+        CHECK_INT(ava_batch_shares(5, -1), -1);
+        for (t = 0; t < T; t++) {
+            size_t cap = ava_batch_share_points(problems, (size_t)n, 3, t);
+            size_t k, want = 2;
+            for (k = (size_t)t; k < (size_t)n; k += 3)
+                if (problems[k].points > want) want = problems[k].points;
+            CHECK(cap == want);
+            most = cap > most ? cap : most;
+            work[t] = ava_profile_alloc(cap);
+        }
+        CHECK(ava_batch_share_points(problems, (size_t)n, 3, 3) == 0);
+        memset(status[1], 0xff, sizeof status[1]);
+        CHECK_STATUS(ava_batch_start_work(&c, problems, scalars, work, status[1],
+                                          NULL, (size_t)n, 3), AVA_OK, NULL);
+        CHECK_STATUS(ava_batch_wait(c), AVA_OK, NULL);
+        for (i = 0; i < n; i++)
+            if (status[1][i] != status[0][i]
+                || (status[0][i] == AVA_OK
+                    && !same_scalars(profiles[0][i], &scalars[i])))
+                bad++;
+        CHECK_INT(bad, 0);
+        /* the largest work profile one point too small */
+        for (t = 0; t < T; t++)
+            if (ava_batch_share_points(problems, (size_t)n, 3, t) == most) break;
+        ava_profile_free(work[t]);
+        work[t] = ava_profile_alloc(most - 1);
+        CHECK_STATUS(ava_batch_start_work(&c, problems, scalars, work, status[1],
+                                          NULL, (size_t)n, 3), AVA_EINVAL, NULL);
+        CHECK(c == NULL);
+        CHECK_STATUS(ava_batch_start_work(&c, problems, scalars, NULL, status[1],
+                                          NULL, (size_t)n, 3), AVA_EINVAL, NULL);
+        for (t = 0; t < T; t++) ava_profile_free(work[t]);
     }
 
     /* errs may be NULL; fewer problems than threads */

@@ -740,6 +740,16 @@ def t_memory():
                 + SOLVE % ", points = 1000000" + " end))\n")
         lines_ok(code, ["false\tSCRIPT:2: ava.solve: not enough memory for "
                         "1000000 points"], "--max-memory", "16M")
+    # a parallel sweep's work profiles (one per thread, 57 bytes a point,
+    # scalars kept) are in the Lua heap: the cap, not the data limit
+    code = ('local ava = require "avashear"\n'
+            'local b = { slope = ava.slope{ angle = 30, height = 2 }, '
+            'rheology = ava.newtonian{} }\n'
+            "print(pcall(ava.sweep, { base = b, threads = 2, "
+            "keep_profiles = false, cases = { points = { 400000, 400000 } } }))\n"
+            "print(#ava.sweep{ base = b, threads = 2, keep_profiles = false, "
+            "cases = { points = { 20000, 20000 } } })\n")
+    lines_ok(code, ["false\tnot enough memory", "2"], "--max-memory", "32M")
     rc, out, err = sandbox("print(1)\n", "--max-memory", "64k")
     check(rc == 1 and err.startswith("avashear: sandbox: a memory limit of "
                                      "65536 bytes is too small"),
