@@ -33,6 +33,22 @@ with threads > 1 it is refused, naming the option; with `run`, threads
 must be 1. With `keep_profiles = false` only the scalars are kept (one
 work profile per thread). Ctrl-C stops the running batch; the rows
 before the first unfinished one are kept, as above.]] },
+  { name = "sweep", text = [[
+`ava.sweep{ base = { slope =, rheology =, rke =, ... }, over = { friction =
+{...}, depth = {...} }, threads = N }`: the fastest form. `base` holds the
+options of `ava.solve`; each name of `over` is a numeric option of one of
+its parts (slope: angle, height, density, gravity; the law's and the R
+assumption's own options; solve: slip, points, tolerance), written
+`"rke.alpha"` when two parts have it. Each row's problem is built in C
+from the base with those values put in, as its constructor would (giving
+`production_decay` unsets `alpha` and `beta`, `mean` unsets `base`), and
+checked by the engine as `ava.solve` checks it: the rows are those of
+`ava.solve` on the constructed problems, bit for bit, and no Lua runs per
+row. `cases = { name = {...}, ... }` instead of `over` takes the lists
+side by side (one row per index, all of one length; every form accepts
+it). `results = { "mean_velocity", ... }` keeps only those scalar results
+in the rows (every form; default all). threads, keep_profiles, on_error,
+progress and Ctrl-C as above.]] },
   { name = "plot", text = [[
 `ava.plot{ p1, p2, ..., labels =, quantity = "u"|"rke"|"shear_rate"|"stress",
 quantities = {...}, normalise = true|"mean"|"surface", file =, title =,

@@ -61,6 +61,30 @@
 -- the option.  run is Lua code, so with run threads must be 1.  Ctrl-C
 -- stops the batch being solved (the running solves stop, the others do not
 -- start); the rows before the first unfinished one are kept, as above.
+--
+-- The base form: one option table of ava.solve, whose numeric options the
+-- sweep varies itself, in C (no Lua runs per row; the fastest form):
+--
+--   local rows = ava.sweep{
+--     base = { slope = s, rheology = ava.buser_bartelt{ friction = 0.25 },
+--              rke = ava.rke.exponential{ mean = 700, depth = 0.1 } },
+--     over = { friction = { 0.20, 0.25, 0.30 }, depth = { 0.1, 0.2 } },
+--     threads = 2,
+--   }
+--
+-- A name is an option of one part of the base: the slope's, the law's, the
+-- R assumption's (their constructors' numeric options) or ava.solve's own
+-- (slip, points, tolerance); "rke.alpha" says which part when two have it.
+-- Each row's problem is the base with the row's values put in as its
+-- constructor would take them (an option that excludes another unsets it:
+-- production_decay unsets alpha and beta, mean unsets base), checked by the
+-- engine as ava.solve checks it; the rows are those of ava.solve on the
+-- constructed problems, bit for bit (tests/lua/sweep_base_spec.lua).
+--
+-- cases = { name = { values... }, ... } instead of over: the lists go side
+-- by side, row i takes the i-th value of each (all of one length); every
+-- form takes it.  results = { "mean_velocity", ... }: the scalar results a
+-- row holds (default: all of avashear.compare.columns); every form.
 
 local sweep = {}
 
