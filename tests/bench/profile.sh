@@ -40,7 +40,7 @@ bp=$build/bench/bench_profiles
 cg api "$bp" api sets="$tmp/sets.csv" out="$tmp/u.txt"
 cg api6 "$bp" api sets="$tmp/sets.csv" out="$tmp/u.txt" tol=1e-6
 for r in trap lobatto2 lobatto; do cg "$r" "$bp" minimal sets="$tmp/sets.csv" out="$tmp/u.txt" rule="$r"; done
-for m in solve prebuilt sweep problem construct; do
+for m in solve prebuilt sweep problem base construct; do
     cg "lua_$m" "$build/bin/avashear" "$here/tests/bench/bench_lua.lua" "$m" "$tmp/sets.csv" "$tmp/u.txt"
 done
 cg fit "$build/bench/bench_fit" min_time=0.000001
@@ -50,7 +50,7 @@ engine='^(ava_solve_branch|ava__integrate|interval.*|accept|ava__eval_prescribed
 show api 2500 "C API, default tolerance" profile "$engine"
 show api6 2500 "C API, tolerance 1e-6" profile "$engine"
 for r in trap lobatto2 lobatto; do show "$r" 2500 "minimal loop, $r" profile '^(lim_.*|exp@.*|mode_minimal)$'; done
-lua='^(l_solve|l_readopts|l_problem_read|l_problem_new|l_profile_new|l_profile_row|l_solve_rows|l_batch_row|ava_branch_count|ava_solve_branch|l_slope_new|l_norem_new|l_rke_exponential|l_profile_index|lua_newuserdatauv|luaC_step|malloc|free|cfree.*|realloc|_int_malloc|_int_free|malloc_consolidate|lua_callk|lua_pcallk)$'
-for m in solve prebuilt sweep problem construct; do show "lua_$m" 2500 "Lua, $m (includes reading the sets file)" profile "$lua"; done
+lua='^(l_solve|l_readopts|l_problem_read|l_problem_new|l_profile_new|l_profile_row|l_solve_rows|l_batch_row|l_plan_start|l_plan_rows|l_plan_new|ava_branch_count|ava_solve_branch|l_slope_new|l_norem_new|l_rke_exponential|l_profile_index|lua_newuserdatauv|luaC_step|malloc|free|cfree.*|realloc|_int_malloc|_int_free|malloc_consolidate|lua_callk|lua_pcallk)$'
+for m in solve prebuilt sweep problem base construct; do show "lua_$m" 2500 "Lua, $m (includes reading the sets file)" profile "$lua"; done
 echo "== fit: 12 fits (6 rows, each fitted twice)"
 show fit 12 "fit" fit '^(ava_fit|model_f|ava_solve_branch|gsl_multifit_nlinear_eval_df|gsl_multifit_nlinear_eval_f|gsl_multifit_nlinear_init|interval.*|ava__eval_prescribed|accept|norem_split)$'
