@@ -354,6 +354,35 @@ local function run_serial(over, run, rows, opts, results)
   return nil
 end
 
+-- After a batch of count rows from row first was placed (j, message, kind
+-- as core._solve_rows returns them): progress for each row in place, and
+-- the message that stops the sweep, or nil.
+local function placed(over, rows, opts, first, count, j, message, kind)
+  if opts.progress then
+    for k = first, first + (j or count + 1) - 2 do
+      opts.progress(k, rows.total, rows[k])
+    end
+  end
+  if j then
+    if kind == "interrupted" then return message end
+    return format("ava.sweep: solve failed at %s: %s",
+                  describe_point(point_of(over, rows.order, first + j - 1,
+                                          rows.zip), rows.order), message)
+  end
+  return nil
+end
+
+-- The batch still pending at the end, placed.
+local function place_last(state, place)
+  local pending = state.pending
+  if pending then
+    local err = place(pending)
+    state.pending = nil
+    return err
+  end
+  return nil
+end
+
 -- The problem executor: batches of points, each built on the Lua thread
 -- (problem(v), then its table checked and read by core._problem) and
 -- solved in C, which puts the rows in place in grid order.  With threads >
@@ -380,18 +409,7 @@ local function run_problems(over, problem, rows, opts, threads, state, results)
       j, message, kind = core._solve_rows(c.items, c.batch, rows, c.first,
                                           keep, results.keys, record)
     end
-    if opts.progress then
-      for k = c.first, c.first + (j or #c.items + 1) - 2 do
-        opts.progress(k, n, rows[k])
-      end
-    end
-    if j then
-      if kind == "interrupted" then return message end
-      return format("ava.sweep: solve failed at %s: %s",
-                    describe_point(point_of(over, order, c.first + j - 1, rows.zip), order),
-                    message)
-    end
-    return nil
+    return placed(over, rows, opts, c.first, #c.items, j, message, kind)
   end
   state.place = place
 
@@ -468,13 +486,7 @@ local function run_problems(over, problem, rows, opts, threads, state, results)
     end
     first = last + 1
   end
-  local pending = state.pending
-  if pending then
-    local err = place(pending)
-    state.pending = nil
-    return err
-  end
-  return nil
+  return place_last(state, place)
 end
 
 -- The base executor: one problem (the base), its options varied in C
@@ -507,18 +519,8 @@ local function run_base(over, base, rows, opts, threads, state, results)
     -- a window of one instruction after _plan_start may leave job unset
     c.job = c.job or core._plan_start(plan, c.first, c.last, 1, keep)
     local j, message, kind = core._plan_rows(c.job, rows, results.keys, record)
-    if opts.progress then
-      for k = c.first, c.first + (j or c.last - c.first + 2) - 2 do
-        opts.progress(k, n, rows[k])
-      end
-    end
-    if j then
-      if kind == "interrupted" then return message end
-      return format("ava.sweep: solve failed at %s: %s",
-                    describe_point(point_of(over, order, c.first + j - 1,
-                                            rows.zip), order), message)
-    end
-    return nil
+    return placed(over, rows, opts, c.first, c.last - c.first + 1, j, message,
+                  kind)
   end
   -- Two batches can be unplaced: c and the one before it (c.before),
   -- whose rows come first.  Placing a batch twice writes nothing.
@@ -555,13 +557,7 @@ local function run_base(over, base, rows, opts, threads, state, results)
     end
     first = last + 1
   end
-  local pending = state.pending
-  if pending then
-    local err = place(pending)
-    state.pending = nil
-    return err
-  end
-  return nil
+  return place_last(state, place)
 end
 
 -- results: nil (every scalar result: compare.columns) or a list of their

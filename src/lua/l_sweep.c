@@ -202,6 +202,34 @@ static ava_profile **l_work_profiles(lua_State *L, const ava_problem *pbs,
     return work;
 }
 
+/* Starts solving pbs[0 .. n) on threads > 1 in the background: into the
+ * profiles outs if keep, otherwise into the scalars, in work profiles
+ * that replace the value on top of the stack (the job anchors it there).
+ * Raises the error of a batch that cannot start (most: the largest
+ * points, for the message). */
+static void l_start(lua_State *L, ava_batch **batch, const ava_problem *pbs,
+                    ava_profile *const *outs, ava_profile *scalars,
+                    int *status, size_t n, int threads, int keep, size_t most)
+{
+    int st;
+
+    if (keep)
+        st = ava_batch_start(batch, pbs, outs, scalars, status, NULL, n,
+                             threads);
+    else {
+        ava_profile **work = l_work_profiles(L, pbs, n, threads);
+
+        lua_replace(L, -2);
+        st = ava_batch_start_work(batch, pbs, scalars, work, status, NULL, n,
+                                  threads);
+    }
+    if (st == AVA_ENOMEM)
+        luaL_error(L, "ava.solve: not enough memory for %I points",
+                   (lua_Integer)most);
+    if (st != AVA_OK)
+        luaL_error(L, "ava.sweep: %s", ava_strerror(st));
+}
+
 /* The scratch profile of the serial batches is kept between calls (in the
  * registry under this key's address) up to this size; a call takes it out
  * while it works, so that a batch inside a callback gets its own. */
@@ -303,14 +331,18 @@ enum { L_JOB_ITEMS = 1, L_JOB_WORK, L_JOB_PROFILES };
  * collector steps on the Lua thread while the other threads wait. */
 static const char l_work_key[] = "avashear.batchwork";
 
+/* Waits for a job's batch, once (its __gc and __close). */
+static void l_wait(ava_batch **batch)
+{
+    if (*batch != NULL) {
+        ava_batch_wait(*batch);
+        *batch = NULL;
+    }
+}
+
 static int l_job_wait(lua_State *L)
 {
-    l_job *job = l_checkudata(L, 1, L_JOB);
-
-    if (job->batch != NULL) {
-        ava_batch_wait(job->batch);
-        job->batch = NULL;
-    }
+    l_wait(&((l_job *)l_checkudata(L, 1, L_JOB))->batch);
     return 0;
 }
 
@@ -320,7 +352,7 @@ static int l_job_wait(lua_State *L)
 static int l_batch_start(lua_State *L)
 {
     lua_Integer threads = luaL_checkinteger(L, 2);
-    int keep = lua_toboolean(L, 3), m, n = 0, j, st, profs;
+    int keep = lua_toboolean(L, 3), m, n = 0, j, profs;
     size_t most = 2;
     l_job *job;
     char *mem;
@@ -396,24 +428,9 @@ static int l_batch_start(lua_State *L)
         }
         lua_pop(L, 1);
     }
-    if (keep)
-        st = ava_batch_start(&job->batch, job->pbs, job->outs, job->scalars,
-                             job->status, NULL, (size_t)n, (int)threads);
-    else {
-        /* the threads' work profiles in the Lua heap, anchored by the job */
-        ava_profile **work = l_work_profiles(L, job->pbs, (size_t)n,
-                                             (int)threads);
-
-        lua_replace(L, -2);
-        st = ava_batch_start_work(&job->batch, job->pbs, job->scalars, work,
-                                  job->status, NULL, (size_t)n, (int)threads);
-    }
+    l_start(L, &job->batch, job->pbs, job->outs, job->scalars, job->status,
+            (size_t)n, (int)threads, keep, most);
     lua_setiuservalue(L, 4, L_JOB_PROFILES);
-    if (st == AVA_ENOMEM)
-        return luaL_error(L, "ava.solve: not enough memory for %I points",
-                          (lua_Integer)most);
-    if (st != AVA_OK)
-        return luaL_error(L, "ava.sweep: %s", ava_strerror(st));
     lua_settop(L, 4);
     return 1;
 }
@@ -441,10 +458,7 @@ static int l_batch_rows(lua_State *L)
     lua_settop(L, 6);
     lua_getiuservalue(L, 1, L_JOB_ITEMS);        /* slot 7 */
     lua_getiuservalue(L, 1, L_JOB_PROFILES);     /* slot 8 */
-    if (job->batch != NULL) {
-        ava_batch_wait(job->batch);
-        job->batch = NULL;
-    }
+    l_wait(&job->batch);
     lua_pushnil(L);                             /* slot 9: a scratch profile */
     for (j = 1; j <= job->m; j++) {
         int top = lua_gettop(L), k = job->slot[j - 1], prof = 0;
@@ -898,12 +912,7 @@ static const char l_pwork_key[] = "avashear.planwork";
 
 static int l_pjob_wait(lua_State *L)
 {
-    l_pjob *job = l_checkudata(L, 1, L_PJOB);
-
-    if (job->batch != NULL) {
-        ava_batch_wait(job->batch);
-        job->batch = NULL;
-    }
+    l_wait(&((l_pjob *)l_checkudata(L, 1, L_PJOB))->batch);
     return 0;
 }
 
@@ -915,7 +924,7 @@ static int l_plan_start(lua_State *L)
     const l_plan *pl = l_checkudata(L, 1, L_PLAN);
     lua_Integer first = luaL_checkinteger(L, 2), last = luaL_checkinteger(L, 3);
     lua_Integer threads = luaL_checkinteger(L, 4);
-    int keep = lua_toboolean(L, 5), m, j, st;
+    int keep = lua_toboolean(L, 5), m, j;
     size_t most = 2;
     l_pjob *job;
     char *mem;
@@ -979,27 +988,10 @@ static int l_plan_start(lua_State *L)
         } else
             job->outs[j] = &job->scalars[j];
     }
-    if (threads > 1 && !keep) {
-        /* the threads' work profiles in the Lua heap, anchored by the job */
-        ava_profile **work = l_work_profiles(L, job->pbs, (size_t)m,
-                                             (int)threads);
-
-        lua_replace(L, -2);
-        st = ava_batch_start_work(&job->batch, job->pbs, job->scalars, work,
-                                  job->status, NULL, (size_t)m, (int)threads);
-    } else if (threads > 1)
-        st = ava_batch_start(&job->batch, job->pbs, job->outs, job->scalars,
-                             job->status, NULL, (size_t)m, (int)threads);
-    else
-        st = AVA_OK;
+    if (threads > 1)
+        l_start(L, &job->batch, job->pbs, job->outs, job->scalars,
+                job->status, (size_t)m, (int)threads, keep, most);
     lua_setiuservalue(L, 6, L_PJOB_PROFILES);
-    if (threads > 1) {
-        if (st == AVA_ENOMEM)
-            return luaL_error(L, "ava.solve: not enough memory for %I points",
-                              (lua_Integer)most);
-        if (st != AVA_OK)
-            return luaL_error(L, "ava.sweep: %s", ava_strerror(st));
-    }
     lua_settop(L, 6);
     return 1;
 }
@@ -1038,10 +1030,7 @@ static int l_plan_rows(lua_State *L)
     names = lua_gettop(L);
     lua_getiuservalue(L, plan, L_PLAN_LISTS);
     lists = lua_gettop(L);
-    if (job->batch != NULL) {
-        ava_batch_wait(job->batch);
-        job->batch = NULL;
-    }
+    l_wait(&job->batch);
     lua_rawgetp(L, LUA_REGISTRYINDEX, l_scratch_key);
     scratch = lua_gettop(L);
     lua_pushnil(L);

@@ -160,6 +160,19 @@ static int status[2][NMAX];
 static ava_error errs[2][NMAX];
 static inputs in;
 
+/* Slots whose status or scalars differ from the serial run's (statuses in
+ * status[1], scalars in scalars). */
+static int scalar_mismatches(int n)
+{
+    int i, bad = 0;
+
+    for (i = 0; i < n; i++)
+        if (status[1][i] != status[0][i]
+            || (status[0][i] == AVA_OK && !same_scalars(profiles[0][i], &scalars[i])))
+            bad++;
+    return bad;
+}
+
 int main(void)
 {
     vdls_row rows[16];
@@ -252,12 +265,7 @@ int main(void)
         CHECK_STATUS(ava_batch_start(&c, problems, NULL, scalars, status[1],
                                      NULL, (size_t)n, 0), AVA_OK, NULL);
         CHECK_STATUS(ava_batch_wait(c), AVA_OK, NULL);
-        for (i = 0; i < n; i++)
-            if (status[1][i] != status[0][i]
-                || (status[0][i] == AVA_OK
-                    && !same_scalars(profiles[0][i], &scalars[i])))
-                bad++;
-        CHECK_INT(bad, 0);
+        CHECK_INT(scalar_mismatches(n), 0);
         CHECK_STATUS(ava_batch_start(&c, problems, NULL, NULL, status[1], NULL,
                                      4, 2), AVA_EINVAL, NULL);
         CHECK(c == NULL);
@@ -269,7 +277,7 @@ int main(void)
     {
         ava_batch *c = NULL;
         ava_profile *work[3] = {NULL, NULL, NULL};
-        int t, T = ava_batch_shares((size_t)n, 3), bad = 0;
+        int t, T = ava_batch_shares((size_t)n, 3);
         size_t most = 0;
 
         CHECK_INT(T, 3);
@@ -289,12 +297,7 @@ int main(void)
         CHECK_STATUS(ava_batch_start_work(&c, problems, scalars, work, status[1],
                                           NULL, (size_t)n, 3), AVA_OK, NULL);
         CHECK_STATUS(ava_batch_wait(c), AVA_OK, NULL);
-        for (i = 0; i < n; i++)
-            if (status[1][i] != status[0][i]
-                || (status[0][i] == AVA_OK
-                    && !same_scalars(profiles[0][i], &scalars[i])))
-                bad++;
-        CHECK_INT(bad, 0);
+        CHECK_INT(scalar_mismatches(n), 0);
         /* the largest work profile one point too small */
         for (t = 0; t < T; t++)
             if (ava_batch_share_points(problems, (size_t)n, 3, t) == most) break;

@@ -70,6 +70,46 @@ function shell(cmd)
   return out, e, code
 end
 
+-- Every scalar of a profile, and its arrays, equal bit for bit (NaN too).
+function same_number(a, b)
+  return a == b or (a ~= a and b ~= b)
+end
+
+function expect_same_profile(p, q, where)
+  local ava = require "avashear"
+  for _, f in ipairs(ava._options.Profile.fields) do
+    if not same_number(p[f.name], q[f.name]) then
+      error(("%s: %s = %.17g, against %.17g"):format(where, f.name, p[f.name], q[f.name]), 2)
+    end
+  end
+  for _, a in ipairs(ava._options.Profile.arrays) do
+    local x, y = p[a.name], q[a.name]
+    expect_equal(#x, #y)
+    for i = 1, #x do
+      if not same_number(x[i], y[i]) then
+        error(("%s: %s[%d] = %s, against %s"):format(where, a.name, i, tostring(x[i]),
+                                                     tostring(y[i])), 2)
+      end
+    end
+  end
+end
+
+-- Two lists of sweep rows with the same fields, equal bit for bit (the
+-- profiles left out).
+function expect_same_rows(a, b)
+  expect_equal(#a, #b)
+  for i = 1, #a do
+    for k, v in pairs(a[i]) do
+      if k ~= "profile" and not same_number(b[i][k], v) then
+        error(("row %d: %s = %s, against %s"):format(i, k, tostring(b[i][k]), tostring(v)), 2)
+      end
+    end
+    for k in pairs(b[i]) do
+      if a[i][k] == nil then error(("row %d: %s only on one side"):format(i, k), 2) end
+    end
+  end
+end
+
 -- Runs a Lua script (text) through the host program $AVASHEAR_HOST under
 -- `timeout 120`: its stdout, stderr, exit code and the seconds it took;
 -- nil when AVASHEAR_HOST is not set (the caller skips).

@@ -31,42 +31,6 @@ local function built(v)
   return t
 end
 
-local function same_number(a, b)
-  return a == b or (a ~= a and b ~= b)
-end
-
-local function expect_same_profile(p, q, where)
-  for _, f in ipairs(ava._options.Profile.fields) do
-    if not same_number(p[f.name], q[f.name]) then
-      error(("%s: %s = %.17g, against %.17g"):format(where, f.name, p[f.name], q[f.name]), 2)
-    end
-  end
-  for _, a in ipairs(ava._options.Profile.arrays) do
-    local x, y = p[a.name], q[a.name]
-    expect_equal(#x, #y)
-    for i = 1, #x do
-      if not same_number(x[i], y[i]) then
-        error(("%s: %s[%d] = %s, against %s"):format(where, a.name, i, tostring(x[i]),
-                                                     tostring(y[i])), 2)
-      end
-    end
-  end
-end
-
-local function expect_same_rows(a, b)
-  expect_equal(#a, #b)
-  for i = 1, #a do
-    for k, v in pairs(a[i]) do
-      if k ~= "profile" and not same_number(b[i][k], v) then
-        error(("row %d: %s = %s, against %s"):format(i, k, tostring(b[i][k]), tostring(v)), 2)
-      end
-    end
-    for k in pairs(b[i]) do
-      if a[i][k] == nil then error(("row %d: %s only on one side"):format(i, k), 2) end
-    end
-  end
-end
-
 local over = { angle = { 26, 30 }, friction = { 0.2, 0.3 }, depth = { 0.1, 0.3 },
                points = { 31, 52 } }
 
