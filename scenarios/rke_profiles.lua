@@ -140,17 +140,14 @@ print(ava.compare{ labels = labels,
 print()
 
 -- The same question as a sweep: U_m against the penetration depth z0 at
--- fixed R_m (exponential R).
+-- fixed R_m (exponential R).  The base form: one problem, its R's depth
+-- varied by the sweep itself (no Lua runs per row).
 local rows = ava.sweep{
   title = format("Sweep: exponential R with R_m = %g J/m^3, U_m against z0",
                  MEAN_RKE),
+  base = { slope = slope, rheology = rheology, points = 101,
+           rke = ava.rke.exponential{ mean = MEAN_RKE, depth = 0.1 } },
   over = { depth = { 0.02, 0.05, 0.1, 0.2, 0.5, 1.0 } },
-  run = function(v)
-    return ava.solve{ slope = slope, rheology = rheology,
-                      rke = ava.rke.exponential{ mean = MEAN_RKE,
-                                                 depth = v.depth },
-                      points = 101 }
-  end,
 }
 print(rows)
 print()
