@@ -950,8 +950,11 @@ static int l_plan_start(lua_State *L)
     lua_pushvalue(L, 1);
     lua_setiuservalue(L, 6, L_PJOB_PLAN);
     /* The work arrays, in the Lua heap, the last finished job's if large
-     * enough; in order of alignment. */
-    if (lua_rawgetp(L, LUA_REGISTRYINDEX, l_pwork_key) != LUA_TUSERDATA
+     * enough; in order of alignment (none needed on one thread without
+     * profiles: see below). */
+    if (threads == 1 && !keep)
+        lua_newuserdatauv(L, 0, 0);
+    else if (lua_rawgetp(L, LUA_REGISTRYINDEX, l_pwork_key) != LUA_TUSERDATA
         || lua_rawlen(L, -1) < L_PJOB_BYTES(m ? m : 1)) {
         lua_pop(L, 1);
         lua_newuserdatauv(L, L_PJOB_BYTES(m ? m : 1), 0);
@@ -968,6 +971,12 @@ static int l_plan_start(lua_State *L)
     job->outs = (ava_profile **)(job->scalars + m);
     job->status = (int *)(job->outs + m);
     lua_createtable(L, keep ? m : 0, 0);                     /* slot 7 */
+    if (threads == 1 && !keep) {
+        /* nothing to keep and no threads: core._plan_rows builds each
+         * problem just before it solves it, where its memory is warm */
+        job->pbs = NULL;
+        m = 0;
+    }
     for (j = 0; j < m; j++) {
         ava_problem *pb = &job->pbs[j];
 
@@ -1006,11 +1015,12 @@ static int l_plan_rows(lua_State *L)
     l_pjob *job = l_checkudata(L, 1, L_PJOB);
     const l_plan *pl;
     l_batch b;
-    int j, scratch, names, lists, plan, profs;
+    int j, k, scratch, names, lists, plan, profs, values;
+    volatile const int *flag;
 
     luaL_checktype(L, 2, LUA_TTABLE);
     luaL_checktype(L, 3, LUA_TTABLE);
-    luaL_checkstack(L, 40, "ava.sweep");
+    luaL_checkstack(L, 40 + 2 * L_MAXVARY, "ava.sweep");
     memset(&b, 0, sizeof b);
     b.out = 2;
     b.keys = 3;
@@ -1035,23 +1045,38 @@ static int l_plan_rows(lua_State *L)
     scratch = lua_gettop(L);
     lua_pushnil(L);
     lua_rawsetp(L, LUA_REGISTRYINDEX, l_scratch_key);
+    /* the names and value lists of the varied options, in slots */
+    values = lua_gettop(L) + 1;
+    for (k = 0; k < pl->nvary; k++) {
+        lua_rawgeti(L, names, k + 1);
+        lua_rawgeti(L, lists, k + 1);
+    }
+    flag = l_interrupt(L);
     for (j = 0; j < job->m; j++) {
-        int top = lua_gettop(L), prof = 0, st, k;
+        int top = lua_gettop(L), prof = 0, st, status;
         size_t i = job->first + (size_t)j;
         const char *detail = NULL, *kind;
-        ava_problem *pb = &job->pbs[j];
-        ava_profile *p = job->outs[j];
+        ava_problem here, *pb = job->pbs ? &job->pbs[j] : &here;
+        ava_profile *p = job->pbs ? job->outs[j] : NULL;
+        l_rheology_params law;
+        l_rke_params rke;
         ava_error err;
 
+        if (job->pbs == NULL) {
+            l_plan_point(pl, i, &here, &law, &rke);
+            here.interrupt = flag;
+            status = -1;
+        } else
+            status = job->status[j];
         ava_error_clear(&err);
         if (job->keep) {
             lua_rawgeti(L, profs, j + 1);
             prof = lua_gettop(L);
         }
-        if (job->threads == 1 || job->status[j] != AVA_OK) {
+        if (job->threads == 1 || status != AVA_OK) {
             /* solved here: on one thread, or again for the message of a
              * failure (the solve is deterministic) */
-            int was = job->threads == 1 ? -1 : job->status[j];
+            int was = job->threads == 1 ? -1 : status;
             l_problem lp;
 
             if (!job->keep || was != -1)
@@ -1071,16 +1096,16 @@ static int l_plan_rows(lua_State *L)
                     if (lp.errslot[k] != 0)
                         detail = lua_tostring(L, lp.errslot[k]);
                 if (was == -1)
-                    job->status[j] = st;
+                    status = st;
                 else if (st != was)
                     ava_error_set(&err, was, "%s", ava_strerror(was));
             }
             if (was == AVA_EINTR)
                 ava_error_set(&err, AVA_EINTR, "interrupted");
-            if (job->keep && job->status[j] == AVA_OK)
+            if (job->keep && status == AVA_OK)
                 p = job->outs[j];
         }
-        st = job->status[j];
+        st = status;
         if (st == AVA_OK && pl->branches) {
             l_problem lp;
 
@@ -1093,11 +1118,10 @@ static int l_plan_rows(lua_State *L)
         for (k = 0; k < pl->nvary; k++) {
             const l_vary *v = &pl->vary[k];
 
-            lua_rawgeti(L, names, k + 1);
-            lua_rawgeti(L, lists, k + 1);
-            lua_rawgeti(L, -1, (lua_Integer)(pl->zip ? i : i / v->stride
-                                                          % v->count) + 1);
-            lua_replace(L, -2);
+            lua_pushvalue(L, values + 2 * k);
+            lua_rawgeti(L, values + 2 * k + 1,
+                        (lua_Integer)(pl->zip ? i : i / v->stride % v->count)
+                        + 1);
             lua_rawset(L, -3);
         }
         if (l_batch_place(L, &b, j + 1, st, &err, p, prof, detail, &kind)) {
@@ -1118,8 +1142,11 @@ static int l_plan_rows(lua_State *L)
     /* done: its work arrays serve the next job, and placing it again
      * writes nothing */
     job->m = 0;
-    lua_getiuservalue(L, 1, L_PJOB_WORK);
-    lua_rawsetp(L, LUA_REGISTRYINDEX, l_pwork_key);
+    if (lua_getiuservalue(L, 1, L_PJOB_WORK) == LUA_TUSERDATA
+        && lua_rawlen(L, -1) > 0)
+        lua_rawsetp(L, LUA_REGISTRYINDEX, l_pwork_key);
+    else
+        lua_pop(L, 1);
     lua_pushnil(L);
     lua_setiuservalue(L, 1, L_PJOB_WORK);
     lua_pushnil(L);

@@ -328,9 +328,12 @@ def section_profiles(a, work, sets, refs, log):
     M_.append(Method("threads", "(b) Lua: ava.sweep, problem =, threads = %d (wall time)" % a.threads,
                      [host, lua, "threads", sets_csv, o("threads"), str(a.threads)], len(sets),
                      out=o("threads"), kit=True, clock="wall"))
-    M_.append(Method("base", "(b) Lua: ava.sweep, base = the options of ava.solve, cases = the sets (varied in C)",
+    M_.append(Method("base", "(b) Lua: ava.sweep, base = the options of ava.solve, cases = the sets (varied in C), "
+                     "results = U_m",
                      [host, lua, "base", sets_csv, o("base")], len(sets), out=o("base"), kit=True))
-    M_.append(Method("base_threads", "(b) Lua: ava.sweep, base =, cases =, threads = %d (wall time)" % a.threads,
+    M_.append(Method("base_all", "(b) Lua: ava.sweep, base =, cases =, every scalar result in the rows",
+                     [host, lua, "base_all", sets_csv, o("base_all")], len(sets), out=o("base_all"), kit=True))
+    M_.append(Method("base_threads", "(b) Lua: ava.sweep, base =, cases =, results = U_m, threads = %d (wall time)" % a.threads,
                      [host, lua, "base_threads", sets_csv, o("base_threads"), str(a.threads)], len(sets),
                      out=o("base_threads"), kit=True, clock="wall"))
     M_.append(Method("construct", "(b) Lua, diagnostic: building slope, law and R only, no solve",
@@ -590,7 +593,7 @@ def main():
     ap.add_argument("--scaling-time", type=float, default=0.5)
     ap.add_argument("--only", default="profiles,fit,column,scaling")
     ap.add_argument("--methods", help="profiles: only these rows (comma-separated keys: api, api10, api6, "
-                    "lua, sweep, problem, threads, base, base_threads, construct, prebuilt, numpy, numpy_fine, numpy_batch, quad, "
+                    "lua, sweep, problem, threads, base, base_all, base_threads, construct, prebuilt, numpy, numpy_fine, numpy_batch, quad, "
                     "ivp, trap, lobatto2, lobatto; api is always run)")
     ap.add_argument("--threads", type=int, default=2, help="threads of the parallel sweep row (default 2)")
     ap.add_argument("--markdown", help="also write the report to this file")
@@ -650,7 +653,8 @@ def main():
         # median of the per-round ratios is shown beside them.
         for k, name, want in (("sweep", "ava.sweep (run = ava.solve) reaches >= 80% of the C API's throughput", 0.8),
                               ("problem", "ava.sweep (problem =) reaches >= 80% of the C API's throughput", 0.8),
-                              ("base", "ava.sweep (base =, varied in C) reaches >= 80% of the C API's throughput", 0.8),
+                              ("base", "ava.sweep (base =, varied in C, rows of U_m) reaches >= 80% of the C API's throughput", 0.8),
+                              ("base_all", "ava.sweep (base =, rows of every result) reaches >= 80% of the C API's throughput", 0.8),
                               ("lua", "a Lua loop of ava.solve reaches >= 80% of the C API's throughput", 0.8)):
             if k in by and by[k].seconds:
                 r, s = ratio(k, True)

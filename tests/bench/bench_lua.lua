@@ -13,7 +13,9 @@
 --   threads    the problem form with threads = THREADS (default 2)
 --   base       ava.sweep's base form: one ava.solve option table, the six
 --              parameters varied side by side in C (cases = { angle =
---              {...}, ... }), keep_profiles = false
+--              {...}, ... }), keep_profiles = false, results = {
+--              "mean_velocity" } (what the C loop keeps: U_m)
+--   base_all   the same with every scalar result in the rows (the default)
 --   base_threads  the base form with threads = THREADS
 --   construct  the loop without ava.solve: what building the three objects
 --              from option tables costs (a diagnostic of the binding)
@@ -107,8 +109,9 @@ elseif mode == "problem" or mode == "threads" then
     }
     for k, row in ipairs(rows) do um[first + k - 1] = row.mean_velocity end
   end
-elseif mode == "base" or mode == "base_threads" then
+elseif mode == "base" or mode == "base_all" or mode == "base_threads" then
   local nthreads = mode == "base_threads" and threads or 1
+  local results = mode ~= "base_all" and { "mean_velocity" } or nil
   local base = {
     slope = ava.slope{ angle = 30, height = 1, density = 350, gravity = 9.81 },
     rheology = ava.buser_bartelt{ friction = 0.3, production_decay = 1 },
@@ -124,7 +127,7 @@ elseif mode == "base" or mode == "base_threads" then
       for i = first, last do list[#list + 1] = sets[i][key] end
       cases[name] = list
     end
-    local rows = ava.sweep{ base = base, cases = cases,
+    local rows = ava.sweep{ base = base, cases = cases, results = results,
                             keep_profiles = false, threads = nthreads }
     for k, row in ipairs(rows) do um[first + k - 1] = row.mean_velocity end
   end
