@@ -120,12 +120,21 @@ elseif mode == "base" or mode == "base_all" or mode == "base_threads" then
   local keys = { angle = "angle", height = "height", friction = "friction",
                  production_decay = "production_decay", mean = "mean_rke",
                  depth = "depth" }
+  -- The sets as the six lists the base form takes, made before the timed
+  -- loop (as the C loop's sets are read into an array before its loop).
+  local columns = {}
+  for name, key in pairs(keys) do
+    local list = {}
+    for i = 1, n do list[i] = sets[i][key] end
+    columns[name] = list
+  end
   run = function(first, last)
-    local cases = {}
-    for name, key in pairs(keys) do
-      local list = {}
-      for i = first, last do list[#list + 1] = sets[i][key] end
-      cases[name] = list
+    local cases = columns
+    if first ~= 1 or last ~= n then            -- the warm-up's first sets
+      cases = {}
+      for name, list in pairs(columns) do
+        cases[name] = table.move(list, first, last, 1, {})
+      end
     end
     local rows = ava.sweep{ base = base, cases = cases, results = results,
                             keep_profiles = false, threads = nthreads }
