@@ -331,6 +331,34 @@ enum { L_JOB_ITEMS = 1, L_JOB_WORK, L_JOB_PROFILES };
  * collector steps on the Lua thread while the other threads wait. */
 static const char l_work_key[] = "avashear.batchwork";
 
+/* Pushes a userdata of at least `bytes` for a job's work arrays: the one
+ * kept under key if large enough (taken out while in use), or a new one;
+ * returns its memory. */
+static char *l_work_take(lua_State *L, const char *key, size_t bytes)
+{
+    if (lua_rawgetp(L, LUA_REGISTRYINDEX, key) != LUA_TUSERDATA
+        || lua_rawlen(L, -1) < bytes) {
+        lua_pop(L, 1);
+        lua_newuserdatauv(L, bytes, 0);
+    } else {
+        lua_pushnil(L);
+        lua_rawsetp(L, LUA_REGISTRYINDEX, key);
+    }
+    return lua_touserdata(L, -1);
+}
+
+/* A finished job gives its work arrays (user value uv of the job at
+ * slot job) back for the next one, and forgets them. */
+static void l_work_give(lua_State *L, int job, int uv, const char *key)
+{
+    if (lua_getiuservalue(L, job, uv) == LUA_TUSERDATA && lua_rawlen(L, -1) > 0)
+        lua_rawsetp(L, LUA_REGISTRYINDEX, key);
+    else
+        lua_pop(L, 1);
+    lua_pushnil(L);
+    lua_setiuservalue(L, job, uv);
+}
+
 /* Waits for a job's batch, once (its __gc and __close). */
 static void l_wait(ava_batch **batch)
 {
@@ -380,15 +408,7 @@ static int l_batch_start(lua_State *L)
      * slots; the last job's if it is large enough (taken out while in
      * use).  No messages: the threads solve without, and the few problems
      * that fail are solved again on the Lua thread for theirs. */
-    if (lua_rawgetp(L, LUA_REGISTRYINDEX, l_work_key) != LUA_TUSERDATA
-        || lua_rawlen(L, -1) < L_JOB_BYTES(m ? m : 1)) {
-        lua_pop(L, 1);
-        lua_newuserdatauv(L, L_JOB_BYTES(m ? m : 1), 0);
-    } else {
-        lua_pushnil(L);
-        lua_rawsetp(L, LUA_REGISTRYINDEX, l_work_key);
-    }
-    mem = lua_touserdata(L, -1);
+    mem = l_work_take(L, l_work_key, L_JOB_BYTES(m ? m : 1));
     lua_setiuservalue(L, 4, L_JOB_WORK);
     job->pbs = (ava_problem *)mem;
     job->scalars = (ava_profile *)(job->pbs + m);
@@ -497,10 +517,7 @@ static int l_batch_rows(lua_State *L)
     }
     /* done: its work arrays serve the next job */
     job->m = 0;
-    lua_getiuservalue(L, 1, L_JOB_WORK);
-    lua_rawsetp(L, LUA_REGISTRYINDEX, l_work_key);
-    lua_pushnil(L);
-    lua_setiuservalue(L, 1, L_JOB_WORK);
+    l_work_give(L, 1, L_JOB_WORK, l_work_key);
     return 0;
 }
 
@@ -949,20 +966,16 @@ static int l_plan_start(lua_State *L)
     job->first = (size_t)first - 1;
     lua_pushvalue(L, 1);
     lua_setiuservalue(L, 6, L_PJOB_PLAN);
-    /* The work arrays, in the Lua heap, the last finished job's if large
-     * enough; in order of alignment (none needed on one thread without
-     * profiles: see below). */
-    if (threads == 1 && !keep)
-        lua_newuserdatauv(L, 0, 0);
-    else if (lua_rawgetp(L, LUA_REGISTRYINDEX, l_pwork_key) != LUA_TUSERDATA
-        || lua_rawlen(L, -1) < L_PJOB_BYTES(m ? m : 1)) {
-        lua_pop(L, 1);
-        lua_newuserdatauv(L, L_PJOB_BYTES(m ? m : 1), 0);
-    } else {
-        lua_pushnil(L);
-        lua_rawsetp(L, LUA_REGISTRYINDEX, l_pwork_key);
+    if (threads == 1 && !keep) {
+        /* nothing to keep and no threads: no work arrays, core._plan_rows
+         * builds each problem just before it solves it, where its memory
+         * is warm (job->pbs NULL) */
+        lua_settop(L, 6);
+        return 1;
     }
-    mem = lua_touserdata(L, -1);
+    /* The work arrays, in the Lua heap, the last finished job's if large
+     * enough; in order of alignment. */
+    mem = l_work_take(L, l_pwork_key, L_PJOB_BYTES(m ? m : 1));
     lua_setiuservalue(L, 6, L_PJOB_WORK);
     job->pbs = (ava_problem *)mem;
     job->laws = (l_rheology_params *)(job->pbs + m);
@@ -971,12 +984,6 @@ static int l_plan_start(lua_State *L)
     job->outs = (ava_profile **)(job->scalars + m);
     job->status = (int *)(job->outs + m);
     lua_createtable(L, keep ? m : 0, 0);                     /* slot 7 */
-    if (threads == 1 && !keep) {
-        /* nothing to keep and no threads: core._plan_rows builds each
-         * problem just before it solves it, where its memory is warm */
-        job->pbs = NULL;
-        m = 0;
-    }
     for (j = 0; j < m; j++) {
         ava_problem *pb = &job->pbs[j];
 
@@ -1142,13 +1149,7 @@ static int l_plan_rows(lua_State *L)
     /* done: its work arrays serve the next job, and placing it again
      * writes nothing */
     job->m = 0;
-    if (lua_getiuservalue(L, 1, L_PJOB_WORK) == LUA_TUSERDATA
-        && lua_rawlen(L, -1) > 0)
-        lua_rawsetp(L, LUA_REGISTRYINDEX, l_pwork_key);
-    else
-        lua_pop(L, 1);
-    lua_pushnil(L);
-    lua_setiuservalue(L, 1, L_PJOB_WORK);
+    l_work_give(L, 1, L_PJOB_WORK, l_pwork_key);
     lua_pushnil(L);
     lua_setiuservalue(L, 1, L_PJOB_PLAN);
     return 0;

@@ -50,26 +50,7 @@ do
 end
 local n = #sets
 
-local function solve_one(s)
-  return ava.solve{
-    slope = ava.slope{ angle = s.angle, height = s.height,
-                       density = 350, gravity = 9.81 },
-    rheology = ava.buser_bartelt{ friction = s.friction,
-                                  production_decay = s.production_decay },
-    rke = ava.rke.exponential{ mean = s.mean_rke, depth = s.depth },
-  }
-end
-
-local function problem_one(s)
-  return {
-    slope = ava.slope{ angle = s.angle, height = s.height,
-                       density = 350, gravity = 9.81 },
-    rheology = ava.buser_bartelt{ friction = s.friction,
-                                  production_decay = s.production_decay },
-    rke = ava.rke.exponential{ mean = s.mean_rke, depth = s.depth },
-  }
-end
-
+-- The three objects of a set, its ava.solve options, its profile.
 local function construct_one(s)
   local slope = ava.slope{ angle = s.angle, height = s.height,
                            density = 350, gravity = 9.81 }
@@ -77,6 +58,15 @@ local function construct_one(s)
                                  production_decay = s.production_decay }
   local rke = ava.rke.exponential{ mean = s.mean_rke, depth = s.depth }
   return slope, law, rke
+end
+
+local function problem_one(s)
+  local slope, law, rke = construct_one(s)
+  return { slope = slope, rheology = law, rke = rke }
+end
+
+local function solve_one(s)
+  return ava.solve(problem_one(s))
 end
 
 local um = {}
