@@ -599,6 +599,22 @@ typedef struct l_plan {
 enum { L_PLAN_SLOPE = 1, L_PLAN_RHEOLOGY, L_PLAN_RKE, L_PLAN_NAMES,
        L_PLAN_LISTS, L_PLAN_VALUES, L_PLAN_NUV = L_PLAN_VALUES };
 
+/* The options of part `at` of the base problem that can vary: their list
+ * (offsets into the part's struct, or into l_problem for the solve's) and
+ * how many (0: none, or no such part). */
+static int l_plan_options(lua_State *L, const l_problem *lp, int at,
+                          const l_field **list)
+{
+    *list = NULL;
+    if (at == L_AT_SOLVE)
+        return l_solve_vary(list);
+    if (at == L_AT_SLOPE)
+        return l_slope_vary(list);
+    if (at == L_AT_RHEOLOGY)
+        return l_rheology_vary(lua_touserdata(L, lp->obj[1]), list);
+    return lp->obj[2] ? l_rke_vary(lua_touserdata(L, lp->obj[2]), list) : 0;
+}
+
 /* Finds `name` ("friction", or "rheology.friction" to say where) among the
  * options of the base problem's parts; 1 and *v filled, or 0 (none) or -1
  * (more than one; *v holds the first, *other the second's part). */
@@ -609,20 +625,13 @@ static int l_plan_find(lua_State *L, const l_problem *lp, const char *name,
     int at, found = 0;
 
     for (at = L_AT_SOLVE; at <= L_AT_RKE; at++) {
-        const l_field *list = NULL;
-        int n = 0, k;
+        const l_field *list;
+        int n, k;
 
         if (dot != NULL && (strlen(l_at_names[at]) != (size_t)(dot - name)
                             || strncmp(name, l_at_names[at], dot - name) != 0))
             continue;
-        if (at == L_AT_SOLVE)
-            n = l_solve_vary(&list);
-        else if (at == L_AT_SLOPE)
-            n = l_slope_vary(&list);
-        else if (at == L_AT_RHEOLOGY)
-            n = l_rheology_vary(lua_touserdata(L, lp->obj[1]), &list);
-        else if (lp->obj[2])
-            n = l_rke_vary(lua_touserdata(L, lp->obj[2]), &list);
+        n = l_plan_options(L, lp, at, &list);
         for (k = 0; k < n; k++)
             if (strcmp(list[k].name, key) == 0) {
                 if (found++) {
@@ -658,17 +667,9 @@ static int l_plan_unknown(lua_State *L, const l_problem *lp, const char *name)
 
     luaL_buffinit(L, &b);
     for (at = L_AT_SOLVE; at <= L_AT_RKE; at++) {
-        const l_field *list = NULL;
-        int n = 0, k;
+        const l_field *list;
+        int n = l_plan_options(L, lp, at, &list), k;
 
-        if (at == L_AT_SOLVE)
-            n = l_solve_vary(&list);
-        else if (at == L_AT_SLOPE)
-            n = l_slope_vary(&list);
-        else if (at == L_AT_RHEOLOGY)
-            n = l_rheology_vary(lua_touserdata(L, lp->obj[1]), &list);
-        else if (lp->obj[2])
-            n = l_rke_vary(lua_touserdata(L, lp->obj[2]), &list);
         if (n == 0)
             continue;
         lua_pushfstring(L, "%s%s (%s): ", at ? "; " : "", l_at_names[at],
