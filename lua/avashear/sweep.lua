@@ -372,6 +372,20 @@ local function placed(over, rows, opts, first, count, j, message, kind)
   return nil
 end
 
+-- The batches of rows 1 .. n on `threads` threads: an iterator of their
+-- first and last rows.  They start small (the first rows, and progress,
+-- come soon, also when a solve is slow) and double up to CHUNK rows per
+-- thread (at most 1024, what one C call takes).
+local function batches(n, threads)
+  local first, chunk, most = 1, 4 * threads, math.min(1024, CHUNK * threads)
+  return function()
+    if first > n then return nil end
+    local f, l = first, math.min(n, first + chunk - 1)
+    chunk, first = math.min(most, 2 * chunk), l + 1
+    return f, l
+  end
+end
+
 -- The batch still pending at the end, placed.
 local function place_last(state, place)
   local pending = state.pending
@@ -394,9 +408,6 @@ end
 local function run_problems(over, problem, rows, opts, threads, state, results)
   local keep, record = opts.keep_profiles ~= false, opts.on_error == "record"
   local order, n = rows.order, rows.total
-  -- Batches start small (the first rows, and progress, come soon, also
-  -- when a solve is slow) and double up to CHUNK points per thread.
-  local chunk, most = 4 * threads, math.min(1024, CHUNK * threads)
 
   -- Solves batch c (or waits for it) and puts its rows in place; returns
   -- the message that stops the sweep, or nil.
@@ -413,10 +424,7 @@ local function run_problems(over, problem, rows, opts, threads, state, results)
   end
   state.place = place
 
-  local first = 1
-  while first <= n do
-    local last = math.min(n, first + chunk - 1)
-    chunk = math.min(most, 2 * chunk)
+  for first, last in batches(n, threads) do
     local c, stop = { items = {}, batch = {}, first = first }, nil
     local items, batch, count = c.items, c.batch, 0
     for i = first, last do
@@ -484,7 +492,6 @@ local function run_problems(over, problem, rows, opts, threads, state, results)
       local err = place(c)
       if err then return err end
     end
-    first = last + 1
   end
   return place_last(state, place)
 end
@@ -513,8 +520,6 @@ local function run_base(over, base, rows, opts, threads, state, results)
                   .. "threads = 1", threads, callback,
                   callback == "rke" and "ava.rke.fn" or "ava.custom_rheology")
   end
-  local chunk, most = 4 * threads, math.min(1024, CHUNK * threads)
-
   local function place(c)
     -- a window of one instruction after _plan_start may leave job unset
     c.job = c.job or core._plan_start(plan, c.first, c.last, 1, keep)
@@ -534,10 +539,7 @@ local function run_base(over, base, rows, opts, threads, state, results)
   end
   state.place = place_chain
 
-  local first = 1
-  while first <= n do
-    local last = math.min(n, first + chunk - 1)
-    chunk = math.min(most, 2 * chunk)
+  for first, last in batches(n, threads) do
     local c = { first = first, last = last }
     if threads > 1 then
       -- c starts before the batch before it is placed: the threads solve
@@ -555,7 +557,6 @@ local function run_base(over, base, rows, opts, threads, state, results)
       local err = place(c)
       if err then return err end
     end
-    first = last + 1
   end
   return place_last(state, place)
 end
