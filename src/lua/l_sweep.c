@@ -946,6 +946,7 @@ static int l_plan_start(lua_State *L)
     size_t most = 2;
     l_pjob *job;
     char *mem;
+    volatile const int *flag;
 
     luaL_argcheck(L, first >= 1 && last >= first - 1
                   && (lua_Unsigned)last <= pl->rows
@@ -985,12 +986,13 @@ static int l_plan_start(lua_State *L)
     job->outs = (ava_profile **)(job->scalars + m);
     job->status = (int *)(job->outs + m);
     lua_createtable(L, keep ? m : 0, 0);                     /* slot 7 */
+    flag = l_interrupt(L);
     for (j = 0; j < m; j++) {
         ava_problem *pb = &job->pbs[j];
 
         l_plan_point(pl, job->first + (size_t)j, pb, &job->laws[j],
                      &job->rkes[j]);
-        pb->interrupt = l_interrupt(L);
+        pb->interrupt = flag;
         job->status[j] = AVA_EINTR;           /* not solved (yet) */
         if (pb->points > most)
             most = pb->points;
